@@ -116,13 +116,19 @@ def paper(runs: int, seed: int) -> list[str]:
     interleaved(variants, 20)  # compile / load / warm every route
     times = interleaved(variants, runs)
     ratio, low, high = spread(times, public, peer, BLOCKS)
-    above = [np.median(a) - np.median(b) for a, b in zip(np.array_split(times[public], BLOCKS),
-                                                         np.array_split(times[kernel], BLOCKS))]
-    gap = 1e6 * (np.median(times[public]) - np.median(times[kernel]))
+    # The overhead above the kernel from the two alone, alternating: with the other three calls in
+    # the rotation, each evicts part of the processor caches the next one needs, which costs the
+    # public call's Python more than the compiled kernel (both figures are printed).
+    pair = interleaved({public: variants[public], kernel: variants[kernel]}, runs)
+    above = [np.median(a) - np.median(b) for a, b in zip(np.array_split(pair[public], BLOCKS),
+                                                         np.array_split(pair[kernel], BLOCKS))]
+    gap = 1e6 * (np.median(pair[public]) - np.median(pair[kernel]))
+    rotation_gap = 1e6 * (np.median(times[public]) - np.median(times[kernel]))
     return rows(f"Paper protocol (PUMA 560, position, 1e-12 m), hybrid, {runs} targets", times, peer) + [
         verdict("public / ik_LM, median", ratio, 0.6, f"{ratio:.2f}x (blocks {low:.2f}-{high:.2f}x)"),
-        verdict("public - kernel, median [us]", gap, 5.0,
-                f"{gap:.1f} us (blocks {1e6 * min(above):.1f}-{1e6 * max(above):.1f} us)"), ""]
+        verdict("public - kernel, median [us], the two alternating", gap, 5.0,
+                f"{gap:.1f} us (blocks {1e6 * min(above):.1f}-{1e6 * max(above):.1f} us; "
+                f"{rotation_gap:.1f} us in the five-call rotation above)"), ""]
 
 
 def warm(runs: int, seed: int) -> list[str]:

@@ -99,6 +99,8 @@ _TEMPLATES: dict = {}
 _SIX_FLOATS = (float,) * 6
 _FLOAT64 = np.dtype(np.float64)
 _TWO_32 = 1 << 32
+_THREE = (3,)
+_MAX_POSITION = _validate.MAX_POSITION
 _NO_WORDS = np.empty(0, dtype=np.uint32)
 _TARGET_FIELDS = (ProblemRecord._fields.index("position"), ProblemRecord._fields.index("rotation"))
 
@@ -247,15 +249,23 @@ def solve_cached(engine: Solver, robot, position, rotation, x0, seed, tol, rot_t
     fields around the new target go straight to the compiled search, with the entropy words of
     `seed` (the kernel seed is derived in the same compiled call): the same values, so the same
     answer, as through solve_seeded."""
-    if not engine.takes_fields or not (type(tol) is float and type(rot_tol) is float
-                                       and type(orientation_weight) is float and type(position_weight) is float
-                                       and type(posture_weight) is float and type(limit_margin_weight) is float):
+    if not (engine.takes_fields and type(tol) is type(rot_tol) is type(orientation_weight) is type(position_weight)
+            is type(posture_weight) is type(limit_margin_weight) is float):
         return None
     if type(robot) is not Robot:
         robot = load_robot(robot)
     entry = _TEMPLATES.get((id(robot), rotation is not None, tol, rot_tol, orientation_weight, position_weight,
                             posture_weight, limit_margin_weight))
-    if entry is None or entry.robot is not robot or not _is_plain_position(position):
+    if entry is None or entry.robot is not robot:
+        return None
+    # The position: a C-contiguous (3,) float64 array of finite coordinates within MAX_POSITION (used
+    # during the call only, so not copied); anything else takes the full route and its errors.
+    if not (type(position) is np.ndarray and position.dtype is _FLOAT64 and position.shape == _THREE
+            and position.flags.c_contiguous):
+        return None
+    x, y, z = position.tolist()
+    if not (-_MAX_POSITION <= x <= _MAX_POSITION and -_MAX_POSITION <= y <= _MAX_POSITION
+            and -_MAX_POSITION <= z <= _MAX_POSITION):  # NaN fails
         return None
     fields = (*entry.head, position, *entry.middle,
               entry.rotation if rotation is None else np.ascontiguousarray(rotation, dtype=np.float64), *entry.tail)
@@ -268,14 +278,6 @@ def solve_cached(engine: Solver, robot, position, rotation, x0, seed, tol, rot_t
     return engine.solve_fields(entry.problem, fields, _seeding.entropy_words(_seeding.root_entropy(seed)), x0)
 
 
-def _is_plain_position(value) -> bool:
-    """True for a C-contiguous (3,) float64 array of finite coordinates within MAX_POSITION (used
-    during the call only, so not copied); False sends the call the full route and its errors."""
-    if type(value) is np.ndarray and value.dtype is _FLOAT64 and value.shape == (3,) and value.flags.c_contiguous:
-        x, y, z = value.tolist()
-        limit = _validate.MAX_POSITION
-        return -limit <= x <= limit and -limit <= y <= limit and -limit <= z <= limit  # NaN fails
-    return False
 def _collision_problem_for_call(robot, position, rotation, tool, q_ref, scene, self_collision, geometry,
                                 scalars) -> IKProblem | None:
     """The fast path of problem_for_call with collision checks: a beekin.Scene (not a file), no tool

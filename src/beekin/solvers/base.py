@@ -58,6 +58,7 @@ def as_kernel_int(seed: int) -> int:
 _WARM: set = set()
 _FLOAT64 = np.dtype(np.float64)
 _CONVERGED = Status.CONVERGED
+_REACHED = "target reached within the tolerance"
 
 
 class Solver:
@@ -174,10 +175,11 @@ class Solver:
                 message = (f"target reached but in collision: clearance {clearance:.3g} m between {closest[0]} "
                            f"and {closest[1]} (margin {problem.record.collision.margin:g} m)")
         if success and ended != ENDED_TOLERANCE:
-            return self._converged(fields, settled, fun, pos_err, rot_err, nfev, nit, history, elapsed)
+            return self._filled(fields, settled, fun, pos_err, rot_err, True, _CONVERGED, _REACHED, nfev, nit, history,
+                                elapsed)
         if success:
             status = Status.STOPPED_AT_TOLERANCE
-            message = "target reached within the tolerance"
+            message = _REACHED
         elif not blocked:
             miss = (f"position error {pos_err:.3g} m exceeds tol {problem.tol:g} m" if pos_err > problem.tol
                     else f"orientation error {rot_err:.3g} rad exceeds rot_tol {problem.rot_tol:g} rad")
@@ -192,9 +194,23 @@ class Solver:
 
     def _converged(self, base, settled, fun, pos_err, rot_err, nfev, nit, history, elapsed) -> IKResult:
         """The IKResult of a reached target (status converged), its answer-independent fields from
-        `base` (_result_base, with the collision fields when checked): the common, fast case."""
-        return self._filled(base.copy(), settled, fun, float(pos_err), rot_err if rot_err is None else float(rot_err),
-                            True, _CONVERGED, "target reached within the tolerance", nfev, nit, history, elapsed)
+        `base` (_result_base): the common, fast case, for values as a compiled kernel returns them
+        (fun, pos_err [m], rot_err [rad] or None and elapsed [s] Python floats, nfev and nit Python
+        ints, history a (k,) float64 array), so nothing is converted."""
+        fields = base.copy()
+        fields["q"] = settled
+        fields["fun"] = fun
+        fields["position_error"] = pos_err
+        fields["orientation_error"] = rot_err
+        fields["success"] = True
+        fields["status"] = _CONVERGED
+        fields["message"] = _REACHED
+        fields["nfev"] = nfev
+        fields["nit"] = nit
+        fields["time_s"] = elapsed
+        fields["params"] = dict(self._params_dict)
+        fields["history"] = history
+        return IKResult._from_fields(fields)
 
     def _filled(self, fields, settled, fun, pos_err, rot_err, success, status, message, nfev, nit, history,
                 elapsed) -> IKResult:

@@ -106,27 +106,36 @@ class Hybrid(Solver):
     def solve_fields(self, template, fields, seed_words, x0=None, seed=0):
         # The beekin.solve fast path: one compiled call (seed, search, settling, FK re-check) on
         # the retargeted record's fields; what depends on the template alone is looked up once.
-        known = self.__dict__.setdefault("_templates", {})
-        constants = known.get(template)
+        constants = self._templates.get(template)
         if constants is None:
-            self.warm_up(template)
-            if len(known) >= 256:
-                known.clear()
-            constants = known[template] = (template.orientation is not None, float(template.tol),
-                                           float(template.rot_tol), template.robot.dof,
-                                           self._result_base(template))
-        full, tol, rot_tol, dof, base = constants
+            constants = self._template_constants(template)
+        full, tol, rot_tol, dof, base, settings = constants
         settled = np.empty(dof)
         start = time.perf_counter()
         fun, nfev, nit, history, success, timed_out, pe, ae = hybrid_checked(
-            fields, full, tol, rot_tol, self._settings(), _NO_START if x0 is None else x0, seed_words, seed, True,
-            settled)
+            fields, full, tol, rot_tol, settings, _NO_START if x0 is None else x0, seed_words, seed, True, settled)
         elapsed = time.perf_counter() - start
         if pe <= tol and (not full or ae <= rot_tol):  # reached (no collision checks on this path)
             return self._converged(base, settled, fun, pe, ae if full else None, nfev, nit, history, elapsed)
         return self._result(template, None, fun, nfev, nit, history,
                             ENDED_TIME if (timed_out and not success) else ENDED_BUDGET, elapsed, (settled, pe, ae),
                             base)
+
+    @functools.cached_property
+    def _templates(self) -> dict:
+        """IKProblem template -> what solve_fields needs of it (see _template_constants)."""
+        return {}
+
+    def _template_constants(self, template) -> tuple:
+        """(full pose?, tol [m], rot_tol [rad], dof, _result_base, plain settings) of a template
+        problem, the kernel warmed up on it; kept for later calls (bounded: 256 templates)."""
+        self.warm_up(template)
+        known = self._templates
+        if len(known) >= 256:
+            known.clear()
+        constants = known[template] = (template.orientation is not None, float(template.tol), float(template.rot_tol),
+                                       template.robot.dof, self._result_base(template), self._settings())
+        return constants
 
     def search(self, problem, seed, x0):
         start = np.empty(0) if x0 is None else np.ascontiguousarray(x0, dtype=np.float64)
