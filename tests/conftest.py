@@ -15,3 +15,20 @@ def random_configurations(robot, count: int, seed: int = 0) -> np.ndarray:
     """(count, n) joint vectors drawn uniformly within the robot's limits."""
     rng = np.random.default_rng(seed)
     return robot.lower + rng.random((count, robot.dof)) * (robot.upper - robot.lower)
+
+
+def pinocchio_frame_pose(pin, model, data, robot, q, frame: str, base: str | None = None) -> np.ndarray:
+    """(4, 4) pose [m] of Pinocchio's frame `frame` (in the world, or in frame `base` when given) with
+    the Robot's joints set to q (n,) [rad or m] by name and every other joint neutral; Pinocchio
+    (an independent reference, test-only) stores a continuous joint as (cos, sin)."""
+    configuration = pin.neutral(model)
+    for k, name in enumerate(robot.joint_names):
+        joint = model.getJointId(name)
+        at = model.idx_qs[joint]
+        if model.nqs[joint] == 2:
+            configuration[at:at + 2] = np.cos(q[k]), np.sin(q[k])
+        else:
+            configuration[at] = q[k]
+    pin.framesForwardKinematics(model, data, configuration)
+    pose = data.oMf[model.getFrameId(frame)].homogeneous
+    return pose if base is None else np.linalg.solve(data.oMf[model.getFrameId(base)].homogeneous, pose)

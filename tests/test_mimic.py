@@ -14,7 +14,7 @@ import beekin
 from beekin.kinematics.jacobian import jacobian
 from beekin.exceptions import InvalidInputError, RobotModelError
 
-from conftest import random_configurations
+from conftest import pinocchio_frame_pose, random_configurations
 
 DATA = Path(__file__).parent / "data"
 ARM = DATA / "mimic_arm.urdf"
@@ -38,19 +38,6 @@ def test_mimic_joints_are_no_dof_and_narrow_their_leaders_limits(arm):
     assert arm.coupling.source.tolist() == [0, 1, 1, 2, 2, 3, 1, 4]
 
 
-def _pinocchio_pose(pin, model, data, robot, q, frame):
-    qp = pin.neutral(model)
-    for k, name in enumerate(robot.joint_names):
-        jid = model.getJointId(name)
-        iq = model.idx_qs[jid]
-        if model.nqs[jid] == 2:  # continuous joints are (cos, sin) in Pinocchio
-            qp[iq:iq + 2] = np.cos(q[k]), np.sin(q[k])
-        else:
-            qp[iq] = q[k]
-    pin.framesForwardKinematics(model, data, qp)
-    return data.oMf[model.getFrameId(frame)].homogeneous
-
-
 def test_fk_matches_pinocchio_mimic_joints(arm, tmp_path):
     pin = pytest.importorskip("pinocchio")
     # Pinocchio wants each leader parsed before its follower and no follower of a follower: its copy
@@ -63,11 +50,11 @@ def test_fk_matches_pinocchio_mimic_joints(arm, tmp_path):
     data = model.createData()
     worst = 0.0
     for q in random_configurations(arm, 30, seed=1):
-        expected = _pinocchio_pose(pin, model, data, arm, q, "tip")
+        expected = pinocchio_frame_pose(pin, model, data, arm, q, "tip")
         np.testing.assert_allclose(beekin.fk(arm, q), expected, rtol=0, atol=1e-12)
         worst = max(worst, np.abs(beekin.fk(arm, q) - expected).max())
     qs = random_configurations(arm, 30, seed=2)
-    np.testing.assert_allclose(beekin.fk_batch(arm, qs), [_pinocchio_pose(pin, model, data, arm, q, "tip") for q in qs],
+    np.testing.assert_allclose(beekin.fk_batch(arm, qs), [pinocchio_frame_pose(pin, model, data, arm, q, "tip") for q in qs],
                                rtol=0, atol=1e-12)
 
 
@@ -90,7 +77,7 @@ def test_pr2_finger_tip_chain_matches_pinocchio():
     data = model.createData()
     for q in random_configurations(robot, 20, seed=3):
         np.testing.assert_allclose(beekin.fk(robot, q),
-                                   _pinocchio_pose(pin, model, data, robot, q, "r_gripper_l_finger_tip_link"),
+                                   pinocchio_frame_pose(pin, model, data, robot, q, "r_gripper_l_finger_tip_link"),
                                    rtol=0, atol=1e-12)
 
 

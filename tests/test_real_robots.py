@@ -14,7 +14,7 @@ import pytest
 import beekin
 from beekin.exceptions import RobotModelError
 
-from conftest import random_configurations
+from conftest import pinocchio_frame_pose, random_configurations
 
 pin = pytest.importorskip("pinocchio")
 
@@ -39,28 +39,12 @@ ROBOTS = {  # id: (file below robots/, base link, tip link, expected dof)
 }
 
 
-def _pinocchio_relative_pose(model, data, robot, q, base, tip):
-    """(4, 4) pose of `tip` in `base` from Pinocchio, the Robot's joints set to q (n,), others neutral."""
-    qp = pin.neutral(model)
-    for k, name in enumerate(robot.joint_names):
-        jid = model.getJointId(name)
-        iq = model.idx_qs[jid]
-        if model.nqs[jid] == 2:  # continuous joints are (cos, sin) in Pinocchio
-            qp[iq:iq + 2] = np.cos(q[k]), np.sin(q[k])
-        else:
-            qp[iq] = q[k]
-    pin.framesForwardKinematics(model, data, qp)
-    world_base = data.oMf[model.getFrameId(base)].homogeneous
-    world_tip = data.oMf[model.getFrameId(tip)].homogeneous
-    return np.linalg.solve(world_base, world_tip)
-
-
 def _check_against_pinocchio(robot, path, base, tip, count=30, seed=0):
     model = pin.buildModelFromUrdf(str(path))
     data = model.createData()
     worst = 0.0
     for q in random_configurations(robot, count, seed=seed):
-        expected = _pinocchio_relative_pose(model, data, robot, q, base, tip)
+        expected = pinocchio_frame_pose(pin, model, data, robot, q, tip, base)
         got = beekin.fk(robot, q)
         np.testing.assert_allclose(got, expected, rtol=0, atol=1e-12)
         worst = max(worst, float(np.max(np.abs(got - expected))))

@@ -11,7 +11,7 @@ from beekin.exceptions import RobotModelError, UnknownNameError
 from beekin.orientation import axis_angle_to_matrix, rpy_to_matrix
 from beekin.robot.urdf import load_urdf
 
-from conftest import random_configurations
+from conftest import pinocchio_frame_pose, random_configurations
 
 SHIPPED = Path(str(resources.files("beekin") / "data" / "ur5.urdf"))
 
@@ -87,19 +87,6 @@ def test_reduction_to_z_axes_equals_the_urdf_product(odd_path):
         np.testing.assert_allclose(beekin.fk(robot, q), chain_product(q), atol=1e-13)
 
 
-def _pinocchio_pose(pin, model, data, robot, q, frame):
-    qp = pin.neutral(model)
-    for k, name in enumerate(robot.joint_names):
-        jid = model.getJointId(name)
-        iq = model.idx_qs[jid]
-        if model.nqs[jid] == 2:  # continuous joints are (cos, sin) in Pinocchio
-            qp[iq:iq + 2] = np.cos(q[k]), np.sin(q[k])
-        else:
-            qp[iq] = q[k]
-    pin.framesForwardKinematics(model, data, qp)
-    return data.oMf[model.getFrameId(frame)].homogeneous
-
-
 @pytest.mark.parametrize("which", ["shipped", "odd"])
 def test_urdf_loader_matches_pinocchio(which, odd_path):
     pin = pytest.importorskip("pinocchio")
@@ -108,7 +95,7 @@ def test_urdf_loader_matches_pinocchio(which, odd_path):
     model = pin.buildModelFromUrdf(str(path))
     data = model.createData()
     for q in random_configurations(robot, 30, seed=1):
-        np.testing.assert_allclose(beekin.fk(robot, q), _pinocchio_pose(pin, model, data, robot, q, tip), atol=1e-12)
+        np.testing.assert_allclose(beekin.fk(robot, q), pinocchio_frame_pose(pin, model, data, robot, q, tip), atol=1e-12)
 
 
 def test_shipped_urdf_defaults_and_load_robot_forms():
