@@ -32,3 +32,23 @@ def pinocchio_frame_pose(pin, model, data, robot, q, frame: str, base: str | Non
     pin.framesForwardKinematics(model, data, configuration)
     pose = data.oMf[model.getFrameId(frame)].homogeneous
     return pose if base is None else np.linalg.solve(data.oMf[model.getFrameId(base)].homogeneous, pose)
+
+
+def stored_runs(db) -> int:
+    """How many runs a study database at path `db` holds, read-only (0 before it is created)."""
+    import sqlite3
+
+    try:
+        with sqlite3.connect(f"file:{db}?mode=ro", uri=True, timeout=5) as conn:
+            return conn.execute("SELECT COUNT(*) FROM runs").fetchone()[0]
+    except sqlite3.OperationalError:  # not created yet
+        return 0
+
+
+def child_processes(pid: int) -> list[int]:
+    """The process ids of pid's children (Linux /proc; empty where that is not available)."""
+    try:
+        with open(f"/proc/{pid}/task/{pid}/children") as fh:
+            return [int(x) for x in fh.read().split()]
+    except OSError:
+        return []

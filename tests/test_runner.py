@@ -5,7 +5,6 @@ import json
 import os
 import pickle
 import signal
-import sqlite3
 import subprocess
 import sys
 import time
@@ -23,6 +22,7 @@ from beekin.experiments.study import run_study
 from beekin.experiments.study_store import read_study
 
 from test_dh_file import PUMA_TOML
+from conftest import child_processes, stored_runs
 
 SMALL = Grid("mabc", (("mr", (0.5, 0.9)),), (("mcn", 20),))
 
@@ -110,22 +110,6 @@ def test_a_study_refuses_a_robot_of_the_same_name_with_other_geometry(tmp_path, 
 # Ctrl-C and SIGTERM of `beekin study` with two local workers
 # ------------------------------------------------------------------------------------------
 
-def _count(db):
-    try:
-        with sqlite3.connect(f"file:{db}?mode=ro", uri=True, timeout=5) as conn:
-            return conn.execute("SELECT COUNT(*) FROM runs").fetchone()[0]
-    except sqlite3.OperationalError:  # not created yet
-        return 0
-
-
-def _children(pid):
-    try:
-        with open(f"/proc/{pid}/task/{pid}/children") as fh:
-            return [int(x) for x in fh.read().split()]
-    except OSError:
-        return []
-
-
 def _alive(pid):
     try:
         with open(f"/proc/{pid}/stat") as fh:
@@ -146,10 +130,10 @@ def test_interrupted_study_stops_at_once_keeps_its_runs_and_resumes(tmp_path, ho
                             text=True, start_new_session=True)
     try:
         deadline = time.monotonic() + 120
-        while _count(db) < 1 and proc.poll() is None and time.monotonic() < deadline:
+        while stored_runs(db) < 1 and proc.poll() is None and time.monotonic() < deadline:
             time.sleep(0.02)
         assert proc.poll() is None, proc.communicate()[1]
-        workers = _children(proc.pid)
+        workers = child_processes(proc.pid)
         sent = time.monotonic()
         if how == "ctrl-c":
             os.killpg(proc.pid, signal.SIGINT)  # as a terminal's Ctrl-C: the whole process group
@@ -170,7 +154,7 @@ def test_interrupted_study_stops_at_once_keeps_its_runs_and_resumes(tmp_path, ho
     assert elapsed < 5, f"took {elapsed:.1f} s to stop"
     assert "interrupted" in err and "To resume: beekin study" in err and "Traceback" not in err
     assert out == ""
-    stored = _count(db)
+    stored = stored_runs(db)
     assert 1 <= stored < 1000
     before = read_study(db)[2].set_index(["set_index", "run_index"]).sort_index()
 

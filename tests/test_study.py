@@ -16,6 +16,7 @@ from beekin.cli import main
 from beekin.exceptions import InvalidInputError, InvalidParameterError
 from beekin.experiments.study import Grid, load_grid, paper_grid, run_one, run_seed, run_study
 from beekin.experiments.study_store import read_study
+from conftest import child_processes, stored_runs
 
 SMALL = Grid("mabc", (("np", (10, 20)), ("mr", (0.5, 0.9))), (("mcn", 20),))
 COLS = ["set_index", "run_index", "seed", "target_x", "target_y", "target_z", "position_error", "nfev", "nit"]
@@ -93,22 +94,6 @@ def test_refuses_to_mix_another_seed_grid_or_robot(tmp_path):
 # kill -9 in the middle of a study, then resume
 # ------------------------------------------------------------------------------------------
 
-def _count(db):
-    try:
-        with sqlite3.connect(f"file:{db}?mode=ro", uri=True, timeout=5) as conn:
-            return conn.execute("SELECT COUNT(*) FROM runs").fetchone()[0]
-    except sqlite3.OperationalError:  # not created yet
-        return 0
-
-
-def _children(pid):
-    try:
-        with open(f"/proc/{pid}/task/{pid}/children") as fh:
-            return [int(x) for x in fh.read().split()]
-    except OSError:  # not Linux / no CONFIG_PROC_CHILDREN: skip the orphan check
-        return []
-
-
 def _alive(pid):
     try:
         with open(f"/proc/{pid}/stat") as fh:
@@ -125,9 +110,9 @@ def test_resume_after_sigkill_loses_and_repeats_nothing(tmp_path):
            "--seed", "11", "--db", str(db), "--workers", "2", "--no-progress", "--json"]
     proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, start_new_session=True)
     deadline = time.monotonic() + 120
-    while _count(db) < 20 and proc.poll() is None and time.monotonic() < deadline:
+    while stored_runs(db) < 20 and proc.poll() is None and time.monotonic() < deadline:
         time.sleep(0.01)
-    workers = _children(proc.pid)
+    workers = child_processes(proc.pid)
     assert workers or not os.path.exists(f"/proc/{proc.pid}/task/{proc.pid}/children"), "no pool workers seen"
     os.kill(proc.pid, signal.SIGKILL)  # kill -9 of the owner only
     proc.wait()
@@ -142,7 +127,7 @@ def test_resume_after_sigkill_loses_and_repeats_nothing(tmp_path):
             os.killpg(proc.pid, signal.SIGKILL)  # the test's own process group, in case of failure
         except ProcessLookupError:
             pass
-    stored = _count(db)
+    stored = stored_runs(db)
     assert 20 <= stored < 400
 
     out = subprocess.run(cmd, capture_output=True, text=True, timeout=300)
