@@ -23,7 +23,8 @@ import numpy as np
 import beekin
 from beekin._kernels.multistart import distinct_rows
 from beekin.exceptions import RobotModelError
-from beekin.kinematics.decompose import branch_distance, decompose
+from beekin.kinematics.decompose import decompose, turn_joints
+from beekin.multi import _opened_joints
 from beekin.problem import IKProblem
 from beekin.solvers import get_solver
 
@@ -44,14 +45,29 @@ def random_arm(seed: int) -> beekin.Robot:
 
 
 def ground_truth(robot, T, starts: int, rng) -> np.ndarray:
-    """The distinct branches (k, 6) [rad] LM reaches from `starts` uniform random starts."""
+    """The distinct branches (k, 6) [rad] LM reaches from `starts` uniform random starts: the union of
+    two descents from each, one clipped at the joint limits (the hybrid's LM as beekin.solve runs
+    it) and one moving through the limits that span a turn and wrapped back (as solve_all's search
+    runs it, but from uniform random starts and without its stopping rule)."""
     problem = IKProblem.create(robot, T[:3, 3], orientation=T[:3, :3])
     hybrid = get_solver("hybrid")()
     q0 = robot.lower + rng.random((starts, 6)) * (robot.upper - robot.lower)
-    ends, ok, _ = hybrid.branch_search(problem, q0)
-    keep = np.empty(starts, dtype=np.int64)
-    k = distinct_rows(ends, ok, np.asarray(robot.continuous, dtype=bool), 1e-3, keep)
+    clipped, ok, _ = hybrid.branch_search(problem, q0)
+    same = np.asarray(robot.continuous, dtype=bool) | turn_joints(robot) | _opened_joints(robot)
+    opened, _, _, _ = hybrid.spread_search(problem, q0, starts, _opened_joints(robot), same, 1e-3)
+    ends = np.concatenate([opened, clipped[ok]])
+    keep = np.empty(len(ends), dtype=np.int64)
+    k = distinct_rows(ends, np.ones(len(ends), dtype=bool), same, 1e-3, keep)
     return ends[keep[:k]]
+
+
+def branch_gap(robot, qs: np.ndarray, g: np.ndarray) -> np.ndarray:
+    """Max-norm distances (k,) [rad] of the rows of qs (k, 6) from g (6,), differences wrapped into
+    [-pi, pi) in every joint whose limits span a turn (a whole turn of it is the same pose)."""
+    same = np.asarray(robot.continuous, dtype=bool) | turn_joints(robot) | _opened_joints(robot)
+    d = np.asarray(qs) - g
+    d = np.where(same, (d + np.pi) % (2 * np.pi) - np.pi, d)
+    return np.abs(d).max(axis=-1)
 
 
 def main() -> None:
@@ -63,7 +79,7 @@ def main() -> None:
     parser.add_argument("--seed", type=int, default=0)
     args = parser.parse_args()
     found = total = 0
-    times, branches, missed_poses = [], [], 0
+    times, branches, missed_poses, ran = [], [], 0, []
     warm = random_arm(10_000)
     Tw = beekin.fk(warm, np.zeros(6))
     beekin.solve_all(warm, Tw[:3, 3], orientation=Tw[:3, :3], solver="hybrid", seed=0)  # compile / load
@@ -79,8 +95,9 @@ def main() -> None:
             start = time.perf_counter()
             sols = beekin.solve_all(robot, T[:3, 3], orientation=T[:3, :3], solver="hybrid", seed=p, **extra)
             times.append(time.perf_counter() - start)
+            ran.append(sols.starts)
             ours = np.array([r.q for r in sols if r.success]).reshape(-1, 6)
-            hit = sum(1 for g in truth if len(ours) and branch_distance(robot, ours, g).min() <= 1e-3)
+            hit = sum(1 for g in truth if len(ours) and branch_gap(robot, ours, g).min() <= 1e-3)
             found += hit
             total += len(truth)
             branches.append(len(truth))
@@ -91,6 +108,7 @@ def main() -> None:
     print(f"ground-truth branches per pose: mean {np.mean(branches):.2f}, max {max(branches)}")
     print(f"solve_all (hybrid) coverage {100 * coverage:.2f}% ({found}/{total}; {missed_poses} poses missed a branch)")
     print(f"solve_all time per pose: median {np.median(ms):.2f} ms, p90 {np.quantile(ms, 0.9):.2f} ms, max {ms.max():.2f} ms")
+    print(f"starts run per pose: median {np.median(ran):.0f}, max {max(ran)}")
     print(f"targets: coverage >= {100 * TARGET_COVERAGE:g}% {'met' if coverage >= TARGET_COVERAGE else 'MISSED'}; "
           f"median <= {TARGET_MS:g} ms {'met' if np.median(ms) <= TARGET_MS else 'MISSED'}")
 

@@ -23,6 +23,7 @@ from ._kernels.record import ENDED_BUDGET
 from .kinematics.fk import as_joint_vector
 from .result import IKResult, Status
 from .robot.library import load_robot
+from .robot.model import REVOLUTE
 from .solvers.analytic import results_of_rows
 from .solvers.redundant import sweep
 
@@ -50,11 +51,14 @@ class Solutions(list):
         come from (free_joint, interval, values, method); then `sample` gives each entry's sample
         index, `branch` its continuous branch, and the entries of one branch are consecutive, in
         sweep order.
+    starts: None, or for the spread search (the hybrid solver on an arm without a closed form) the
+        number of LM descents it ran (from SPREAD_FIRST up to solve_all's `starts`).
     """
 
     def __init__(self, results=(), copies=None, branch=(), complete=False, warning=None, robot=None, sweep=None,
-                 sample=()):
+                 sample=(), starts=None):
         super().__init__(results)
+        self.starts = starts
         self.sweep = sweep
         self.sample = list(sample)
         self._copies = None if copies is None else list(copies)
@@ -182,6 +186,7 @@ def solve_all(robot, position=None, *, orientation=None, pose=None, rpy=None, ro
     instance = _entry.make_solver(solver, params)
     root = _seeding.root_entropy(seed)  # drawn once: attempt i's seed does not depend on how many ran
     warning = None
+    starts_run = None
 
     lister = getattr(instance, "branch_solutions", None)
     if callable(lister):
@@ -206,12 +211,13 @@ def solve_all(robot, position=None, *, orientation=None, pose=None, rpy=None, ro
             kept = [instance._result(problem, q, problem.cost(q), 1, 1, _NO_HISTORY, ENDED_BUDGET, per) for q in qs]
         kept = [_checked(problem, r) for r in kept]
         complete = warning is None and getattr(instance, "lists_every_branch", lambda p: True)(problem)
-    elif (spread and callable(getattr(instance, "branch_search", None)) and problem.record.collision is None
+    elif (spread and callable(getattr(instance, "spread_search", None)) and problem.record.collision is None
           and problem.record.secondary is None and _redundancy(robot, problem.orientation) == 0):
-        (ends, kept), warning = _spread_search(instance, problem, starts, root, distinct_tol, max_solutions)
+        (ends, kept), warning, starts_run = _spread_search(instance, problem, starts, root, distinct_tol,
+                                                           max_solutions)
         if not kept:  # nothing reached: the solver's own (failed) answer
             return Solutions([instance.solve_seeded(problem, int(_seeding.kernel_seeds(root, 1)[0]))], None, [0],
-                             warning=warning, robot=robot)
+                             warning=warning, robot=robot, starts=starts_run)
         complete = False
         kept = _ordered(robot, problem, kept, ref, weights)
     else:
@@ -267,7 +273,8 @@ def solve_all(robot, position=None, *, orientation=None, pose=None, rpy=None, ro
                   f"continuous {extra}-parameter self-motion family; these {len(kept)} are samples of it, not a finite list")
         warning = family if warning is None else f"{family}; {warning}"
     if not copies:
-        return Solutions(kept, None, range(len(kept)), complete=complete, warning=warning, robot=robot)
+        return Solutions(kept, None, range(len(kept)), complete=complete, warning=warning, robot=robot,
+                         starts=starts_run)
     all_copies = [turn_copies(robot, r.q) for r in kept]
     out, branch, out_copies = [], [], []
     for b, (r, cs) in enumerate(zip(kept, all_copies)):
@@ -278,11 +285,11 @@ def solve_all(robot, position=None, *, orientation=None, pose=None, rpy=None, ro
             out.append(_with_q(r, c))
             branch.append(b)
             out_copies.append(cs)
-    return Solutions(out, out_copies, branch, complete=complete, warning=warning)
+    return Solutions(out, out_copies, branch, complete=complete, warning=warning, starts=starts_run)
 
 
 _NO_HISTORY = np.zeros(1)
-SPREAD_FIRST = 512  # LM starts the spread search begins with (see _spread_search)
+SPREAD_FIRST = 128  # LM starts the spread search runs at least (see _spread_search)
 SPREAD_STARTS = 2048  # ... and at most (benchmarks/solve_all_coverage.py measures the coverage)
 
 
@@ -308,52 +315,53 @@ def _sobol(n: int, count: int) -> np.ndarray:
     return points
 
 
+def _opened_joints(robot) -> np.ndarray:
+    """(n,) bool: the revolute joints a spread descent may move through their limits: continuous, or
+    with limits spanning at least a turn (2 pi), a mimic joint's leader only where every joint it
+    drives is revolute with an integer multiplier (a turn of the leader is then the same pose).
+    Wrapped back by whole turns, a value stays inside such a joint's limits."""
+    span = np.asarray(robot.upper, dtype=float) - np.asarray(robot.lower, dtype=float)
+    opened = (np.asarray(robot.dof_types) == REVOLUTE) & (np.asarray(robot.continuous, dtype=bool) | (span >= 2 * np.pi))
+    if robot.coupling is not None:
+        c = robot.coupling
+        whole = (np.asarray(robot.joint_types) == REVOLUTE) & (np.round(c.multiplier) == c.multiplier)
+        for i in np.flatnonzero(~whole):
+            opened[c.source[i]] = False
+    return opened
+
+
 def _spread_search(instance, problem, starts: int, root, distinct_tol: float, max_solutions):
     """Every branch a local search reaches from up to `starts` configurations spread over the limits:
     the Sobol sequence under a random shift drawn from `root` (a Cranley-Patterson rotation: the same
-    seed gives the same list). instance.branch_search runs an LM descent from each in one compiled
-    call, the successes are kept when more than distinct_tol apart by branch (continuous joints and
-    joints spanning more than a turn wrapped). The search starts with SPREAD_FIRST starts and doubles
-    them (up to `starts`) while the second half of those run so far found a new branch.
-    Returns ((ends (k, n), results), warning): a warning when max_solutions cut the list, or when the
-    last doubling still found a new branch (more may exist)."""
+    seed gives the same list). instance.spread_search runs LM descents from them in order in one
+    compiled call, joints spanning a turn descended through their limits (_opened_joints), keeping
+    each success more than distinct_tol apart by branch (continuous joints and joints spanning more
+    than a turn wrapped) from those kept; it runs at least SPREAD_FIRST starts and stops once the
+    later half of those run found no new branch (or at `starts`).
+    Returns ((ends (k, n), results), warning, starts run): a warning when max_solutions cut the list,
+    or when `starts` were run while the later half still found a new branch (more may exist)."""
     robot = problem.robot
     n = robot.dof
     unit = (_sobol(n, 1 << (starts - 1).bit_length())[:starts] + np.random.default_rng(root).random(n)) % 1.0
     q0 = problem.lower + unit * (problem.upper - problem.lower)
-    wrap = np.asarray(robot.continuous, dtype=bool) | turn_joints(robot)
+    opened = _opened_joints(robot)
+    same = np.asarray(robot.continuous, dtype=bool) | turn_joints(robot) | opened
     start = time.perf_counter()
-    ends, oks, total, ran = [], [], 0, 0
-    todo = min(starts, SPREAD_FIRST)
-    while True:
-        e, ok, nfev = instance.branch_search(problem, q0[ran:todo])
-        ends.append(e)
-        oks.append(ok)
-        total += int(nfev.sum())
-        ran = todo
-        all_ends = np.concatenate(ends) if len(ends) > 1 else ends[0]
-        all_ok = np.concatenate(oks) if len(oks) > 1 else oks[0]
-        keep = np.empty(ran, dtype=np.int64)
-        k = distinct_rows(all_ends, all_ok, wrap, float(distinct_tol), keep)
-        late = k > 0 and keep[k - 1] >= ran // 2  # a branch first found in the second half
-        if not late or ran >= starts:
-            break
-        todo = min(starts, 2 * ran)
-    keep = keep[:k]
+    ends, ran, total, late = instance.spread_search(problem, q0, min(starts, SPREAD_FIRST), opened, same,
+                                                    float(distinct_tol))
     elapsed = time.perf_counter() - start
     warning = None
-    if late and ran >= starts:
+    if late:
         warning = f"starts={starts} reached while still finding new branches: there may be more"
-    if max_solutions is not None and k > max_solutions:
+    if max_solutions is not None and len(ends) > max_solutions:
         warning = f"max_solutions={max_solutions} reached: there may be more branches"
-        keep = keep[:max_solutions]
-    per = elapsed / max(len(keep), 1)
+        ends = ends[:max_solutions]
+    per = elapsed / max(len(ends), 1)
     results = []
-    for i in keep:
-        q = all_ends[i]
+    for q in ends:
         f = problem.cost(q)
         results.append(instance._result(problem, q, f, total, 1, np.array([f]), ENDED_BUDGET, per))
-    return (all_ends[keep], results), warning
+    return (ends, results), warning, ran
 
 
 def _analytic_all(robot, position, orientation, x0, seed, max_solutions, tol, rot_tol, orientation_weight,

@@ -12,6 +12,7 @@ import numba as nb
 import numpy as np
 
 from .lm import LM_SUCCESS, lm_descend, make_workspace
+from .record import ProblemRecord
 
 
 @nb.njit(cache=True, nogil=True)
@@ -60,3 +61,86 @@ def distinct_rows(qs, ok, wrap, distinct_tol, keep):
             keep[count] = i
             count += 1
     return count
+
+
+@nb.njit(cache=True, nogil=True)
+def _branch_gap(a, b, n, same, distinct_tol):
+    """Max-norm distance [rad or m] between rows a and b (n,), the differences of `same` (n,) bool
+    joints wrapped into [-pi, pi); stops early once above distinct_tol."""
+    two_pi = 2.0 * math.pi
+    d = 0.0
+    for j in range(n):
+        x = a[j] - b[j]
+        if same[j]:
+            x = (x + math.pi) % two_pi - math.pi
+        d = max(d, abs(x))
+        if d > distinct_tol:
+            break
+    return d
+
+
+@nb.njit(cache=True, nogil=True)
+def spread_branches(prob, full, tol, rot_tol, starts, first, lm_iters, lam0, max_step, opened, same, distinct_tol,
+                    ends, kept):
+    """The numeric solve_all's search: one LM descent (lm.lm_descend) from each row of starts (s, n)
+    [rad or m] in row order, each success kept when more than distinct_tol [rad or m] (max-norm, the
+    differences of `same` (n,) bool joints wrapped into [-pi, pi)) from every branch kept before it.
+
+    Joints marked `opened` (n,) bool (revolute, their limits spanning at least a turn) are not
+    clipped at their limits during a descent, which may pass through them as the joint's motion is
+    2 pi periodic; each end is then wrapped into [lower, lower + 2 pi), inside the limits. (Clipped,
+    most descents that need to cross such a limit stall against it: on random 6R arms with limits
+    +-pi, opening them took the share of successful descents from about 10 % to 47 % and the
+    smallest basin of a branch from 0.2 % to 1.3 % of uniform starts.)
+
+    Stopping: after at least `first` starts, the search stops once the starts run are at least
+    twice the number it took to find the last new branch (no new branch in the later half), or at
+    the last row. ends (s, n) receive the descents' ends (only the first `ran` rows are written),
+    kept (s,) int64 the indices of the rows kept, in the order found.
+    Returns (ran: starts descended, count: branches kept, nfev: FK evaluations in all, late: True
+    when the last row was reached while the later half still found a new branch)."""
+    s = starts.shape[0]
+    n = starts.shape[1]
+    lower = prob.lower.copy()
+    upper = prob.upper.copy()
+    for j in range(n):
+        if opened[j]:
+            lower[j] = -math.inf
+            upper[j] = math.inf
+    free = ProblemRecord(prob.pre, prob.tip, prob.joint_types, prob.point_tool, prob.point_last, prob.position,
+                         prob.rotation, prob.orientation_weight, prob.centre, lower, upper, prob.continuous,
+                         prob.secondary, prob.collision, prob.coupling)
+    base = prob.lower
+    two_pi = 2.0 * math.pi
+    ws = make_workspace(n)
+    q = np.empty(n)
+    count = 0
+    nfev = 0
+    last = 0  # starts run when the last new branch was found
+    ran = 0
+    for k in range(s):
+        if k >= first and k >= 2 * last:
+            break
+        for j in range(n):
+            q[j] = starts[k, j]
+        code, used, _, _, _ = lm_descend(free, q, full, tol, rot_tol, lm_iters, lam0, max_step, 1 << 40, ws)
+        nfev += used
+        ran = k + 1
+        for j in range(n):
+            v = q[j]
+            if opened[j]:
+                v = base[j] + (v - base[j]) % two_pi
+            ends[k, j] = v
+        if code != LM_SUCCESS:
+            continue
+        new = True
+        for c in range(count):
+            if _branch_gap(ends[k], ends[kept[c]], n, same, distinct_tol) <= distinct_tol:
+                new = False
+                break
+        if new:
+            kept[count] = k
+            count += 1
+            last = k + 1
+    late = ran == s and 2 * last > s
+    return ran, count, nfev, late
