@@ -23,8 +23,8 @@ import numpy as np
 import beekin
 from beekin._kernels.multistart import distinct_rows
 from beekin.exceptions import RobotModelError
-from beekin.kinematics.decompose import decompose, turn_joints
-from beekin.multi import _opened_joints
+from beekin.kinematics.decompose import decompose
+from beekin.multi import _spread_joints
 from beekin.problem import IKProblem
 from beekin.solvers import get_solver
 
@@ -51,10 +51,10 @@ def ground_truth(robot, T, starts: int, rng) -> np.ndarray:
     runs it, but from uniform random starts and without its stopping rule)."""
     problem = IKProblem.create(robot, T[:3, 3], orientation=T[:3, :3])
     hybrid = get_solver("hybrid")()
-    q0 = robot.lower + rng.random((starts, 6)) * (robot.upper - robot.lower)
-    clipped, ok, _ = hybrid.branch_search(problem, q0)
-    same = np.asarray(robot.continuous, dtype=bool) | turn_joints(robot) | _opened_joints(robot)
-    opened, _, _, _ = hybrid.spread_search(problem, q0, starts, _opened_joints(robot), same, 1e-3)
+    unit = rng.random((starts, 6))
+    clipped, ok, _ = hybrid.branch_search(problem, robot.lower + unit * (robot.upper - robot.lower))
+    opened, same = _spread_joints(robot)
+    opened, _, _, _ = hybrid.spread_search(problem, unit, np.zeros(6), starts, opened, same, 1e-3)
     ends = np.concatenate([opened, clipped[ok]])
     keep = np.empty(len(ends), dtype=np.int64)
     k = distinct_rows(ends, np.ones(len(ends), dtype=bool), same, 1e-3, keep)
@@ -64,7 +64,7 @@ def ground_truth(robot, T, starts: int, rng) -> np.ndarray:
 def branch_gap(robot, qs: np.ndarray, g: np.ndarray) -> np.ndarray:
     """Max-norm distances (k,) [rad] of the rows of qs (k, 6) from g (6,), differences wrapped into
     [-pi, pi) in every joint whose limits span a turn (a whole turn of it is the same pose)."""
-    same = np.asarray(robot.continuous, dtype=bool) | turn_joints(robot) | _opened_joints(robot)
+    same = _spread_joints(robot)[1]
     d = np.asarray(qs) - g
     d = np.where(same, (d + np.pi) % (2 * np.pi) - np.pi, d)
     return np.abs(d).max(axis=-1)

@@ -10,6 +10,7 @@ import functools
 import math
 import os
 import time
+import weakref
 from dataclasses import dataclass
 
 import numpy as np
@@ -320,14 +321,31 @@ def _opened_joints(robot) -> np.ndarray:
     with limits spanning at least a turn (2 pi), a mimic joint's leader only where every joint it
     drives is revolute with an integer multiplier (a turn of the leader is then the same pose).
     Wrapped back by whole turns, a value stays inside such a joint's limits."""
-    span = np.asarray(robot.upper, dtype=float) - np.asarray(robot.lower, dtype=float)
-    opened = (np.asarray(robot.dof_types) == REVOLUTE) & (np.asarray(robot.continuous, dtype=bool) | (span >= 2 * np.pi))
-    if robot.coupling is not None:
-        c = robot.coupling
-        whole = (np.asarray(robot.joint_types) == REVOLUTE) & (np.round(c.multiplier) == c.multiplier)
-        for i in np.flatnonzero(~whole):
-            opened[c.source[i]] = False
-    return opened
+    return _spread_joints(robot)[0]
+
+
+_SPREAD_JOINTS = weakref.WeakKeyDictionary()
+
+
+def _spread_joints(robot) -> tuple[np.ndarray, np.ndarray]:
+    """(opened, same), each (n,) bool and read-only, derived once per robot: the joints a spread
+    descent moves through their limits (_opened_joints), and those whose differences are wrapped
+    when telling branches apart (continuous, spanning more than a turn, or opened)."""
+    found = _SPREAD_JOINTS.get(robot)
+    if found is None:
+        span = np.asarray(robot.upper, dtype=float) - np.asarray(robot.lower, dtype=float)
+        cont = np.asarray(robot.continuous, dtype=bool)
+        opened = (np.asarray(robot.dof_types) == REVOLUTE) & (cont | (span >= 2 * np.pi))
+        if robot.coupling is not None:
+            c = robot.coupling
+            whole = (np.asarray(robot.joint_types) == REVOLUTE) & (np.round(c.multiplier) == c.multiplier)
+            for i in np.flatnonzero(~whole):
+                opened[c.source[i]] = False
+        same = cont | turn_joints(robot) | opened
+        opened.setflags(write=False)
+        same.setflags(write=False)
+        found = _SPREAD_JOINTS[robot] = (opened, same)
+    return found
 
 
 def _spread_search(instance, problem, starts: int, root, distinct_tol: float, max_solutions):
@@ -342,12 +360,11 @@ def _spread_search(instance, problem, starts: int, root, distinct_tol: float, ma
     or when `starts` were run while the later half still found a new branch (more may exist)."""
     robot = problem.robot
     n = robot.dof
-    unit = (_sobol(n, 1 << (starts - 1).bit_length())[:starts] + np.random.default_rng(root).random(n)) % 1.0
-    q0 = problem.lower + unit * (problem.upper - problem.lower)
-    opened = _opened_joints(robot)
-    same = np.asarray(robot.continuous, dtype=bool) | turn_joints(robot) | opened
+    unit = _sobol(n, 1 << (starts - 1).bit_length())[:starts]
+    shift = np.random.default_rng(root).random(n)
+    opened, same = _spread_joints(robot)
     start = time.perf_counter()
-    ends, ran, total, late = instance.spread_search(problem, q0, min(starts, SPREAD_FIRST), opened, same,
+    ends, ran, total, late = instance.spread_search(problem, unit, shift, min(starts, SPREAD_FIRST), opened, same,
                                                     float(distinct_tol))
     elapsed = time.perf_counter() - start
     warning = None

@@ -80,11 +80,13 @@ def _branch_gap(a, b, n, same, distinct_tol):
 
 
 @nb.njit(cache=True, nogil=True)
-def spread_branches(prob, full, tol, rot_tol, starts, first, lm_iters, lam0, max_step, opened, same, distinct_tol,
+def spread_branches(prob, full, tol, rot_tol, unit, shift, first, lm_iters, lam0, max_step, opened, same, distinct_tol,
                     ends, kept):
-    """The numeric solve_all's search: one LM descent (lm.lm_descend) from each row of starts (s, n)
-    [rad or m] in row order, each success kept when more than distinct_tol [rad or m] (max-norm, the
-    differences of `same` (n,) bool joints wrapped into [-pi, pi)) from every branch kept before it.
+    """The numeric solve_all's search: one LM descent (lm.lm_descend) from each start in order, each
+    success kept when more than distinct_tol [rad or m] (max-norm, the differences of `same` (n,)
+    bool joints wrapped into [-pi, pi)) from every branch kept before it. Start k is
+    lower + ((unit[k] + shift) mod 1) * (upper - lower): unit (s, n) points in [0, 1) (a Sobol
+    sequence), shift (n,) in [0, 1) (a random shift: a Cranley-Patterson rotation).
 
     Joints marked `opened` (n,) bool (revolute, their limits spanning at least a turn) are not
     clipped at their limits during a descent, which may pass through them as the joint's motion is
@@ -95,12 +97,12 @@ def spread_branches(prob, full, tol, rot_tol, starts, first, lm_iters, lam0, max
 
     Stopping: after at least `first` starts, the search stops once the starts run are at least
     twice the number it took to find the last new branch (no new branch in the later half), or at
-    the last row. ends (s, n) receive the descents' ends (only the first `ran` rows are written),
+    the last point. ends (s, n) receive the descents' ends (only the first `ran` rows are written),
     kept (s,) int64 the indices of the rows kept, in the order found.
     Returns (ran: starts descended, count: branches kept, nfev: FK evaluations in all, late: True
     when the last row was reached while the later half still found a new branch)."""
-    s = starts.shape[0]
-    n = starts.shape[1]
+    s = unit.shape[0]
+    n = unit.shape[1]
     lower = prob.lower.copy()
     upper = prob.upper.copy()
     for j in range(n):
@@ -122,7 +124,10 @@ def spread_branches(prob, full, tol, rot_tol, starts, first, lm_iters, lam0, max
         if k >= first and k >= 2 * last:
             break
         for j in range(n):
-            q[j] = starts[k, j]
+            u = unit[k, j] + shift[j]
+            if u >= 1.0:
+                u -= 1.0
+            q[j] = base[j] + u * (prob.upper[j] - base[j])
         code, used, _, _, _ = lm_descend(free, q, full, tol, rot_tol, lm_iters, lam0, max_step, 1 << 40, ws)
         nfev += used
         ran = k + 1
