@@ -134,28 +134,80 @@ def test_cli_solve_batch_all_with_an_unreachable_row(tmp_path):
 
 
 def test_numeric_solve_all_finds_the_branches_of_a_ground_truth():
+    # Ground truth: the union of two LM descents from each of 3000 uniform random starts, one
+    # clipped at the limits (as beekin.solve runs LM) and one through the limits that span a turn
+    # (as the spread search runs it); solve_all, from its own Sobol starts and stopping rule, must
+    # list every branch of it, each once, FK-checked and within the limits.
     from beekin._kernels.multistart import distinct_rows
+    from beekin.multi import SPREAD_FIRST, SPREAD_STARTS, _spread_joints
     from beekin.problem import IKProblem
     from beekin.solvers import get_solver
 
     rows = [(0.3, 0.1, 0.2, 0), (1.1, 0.4, 0.05, 0), (-0.7, 0.3, 0.1, 0), (0.9, 0.05, 0.3, 0), (-1.2, 0.1, 0.02, 0),
             (0.5, 0.07, 0.1, 0)]
-    robot = beekin.from_dh(rows)  # no closed form
+    robot = beekin.from_dh(rows)  # no closed form; limits +-pi
+    opened, same = _spread_joints(robot)
+    assert opened.all()
+    hybrid = get_solver("hybrid")()
     rng = np.random.default_rng(2)
-    for _ in range(2):
+    for _ in range(3):
         T = beekin.fk(robot, robot.lower + rng.random(6) * (robot.upper - robot.lower))
         problem = IKProblem.create(robot, T[:3, 3], orientation=T[:3, :3])
-        starts = robot.lower + rng.random((2000, 6)) * (robot.upper - robot.lower)
-        ends, ok, _ = get_solver("hybrid")().branch_search(problem, starts)
+        unit = rng.random((3000, 6))
+        clipped, ok, _ = hybrid.branch_search(problem, robot.lower + unit * (robot.upper - robot.lower))
+        through, ran, _, _ = hybrid.spread_search(problem, unit, np.zeros(6), 3000, opened, same, 1e-3)
+        assert ran == 3000
+        ends = np.concatenate([through, clipped[ok]])
         keep = np.empty(len(ends), dtype=np.int64)
-        truth = ends[keep[:distinct_rows(ends, ok, np.zeros(6, dtype=bool), 1e-3, keep)]]
+        truth = ends[keep[:distinct_rows(ends, np.ones(len(ends), dtype=bool), same, 1e-3, keep)]]
         assert len(truth) >= 1
         found = solve_all(robot, T[:3, 3], orientation=T[:3, :3], solver="hybrid", seed=0)
+        assert SPREAD_FIRST <= found.starts <= SPREAD_STARTS
         ours = np.array([r.q for r in found])
         assert all(r.success for r in found) and not found.complete
         for r in found:
             assert np.abs(beekin.fk(robot, r.q) - T).max() <= 1e-5
+            assert np.all(r.q >= robot.lower) and np.all(r.q <= robot.upper)
         for g in truth:
-            assert branch_distance(robot, ours, g).min() <= 1e-3
+            d = np.abs((ours - g + np.pi) % (2 * np.pi) - np.pi).max(axis=1)
+            assert d.min() <= 1e-3
         d = np.array([[branch_distance(robot, a, b) for b in ours] for a in ours])
         assert np.all(d[~np.eye(len(ours), dtype=bool)] > 1e-3)  # one entry per branch
+
+
+def test_numeric_solve_all_keeps_limits_narrower_than_a_turn():
+    # Joints whose limits span less than a turn are clipped, not descended through: every answer
+    # stays inside them, and the configuration the pose came from is found.
+    rows = [(0.3, 0.1, 0.2, 0), (1.1, 0.4, 0.05, 0), (-0.7, 0.3, 0.1, 0), (0.9, 0.05, 0.3, 0), (-1.2, 0.1, 0.02, 0),
+            (0.5, 0.07, 0.1, 0)]
+    limits = [(-2.0, 2.5), (-np.pi, np.pi), (-1.5, 2.8), (-np.pi, np.pi), (-2.9, 1.0), (-4.0, 4.0)]
+    robot = beekin.from_dh(rows, limits=limits)
+    from beekin.multi import _spread_joints
+
+    opened, same = _spread_joints(robot)
+    assert list(opened) == [False, True, False, True, False, True]
+    q = np.array([1.9, -2.8, 2.5, 3.0, -2.5, 3.5])
+    T = beekin.fk(robot, q)
+    found = solve_all(robot, T[:3, 3], orientation=T[:3, :3], seed=4)
+    assert found.starts >= 1
+    for r in found:
+        assert r.success and np.abs(beekin.fk(robot, r.q) - T).max() <= 1e-5
+        assert np.all(r.q >= robot.lower) and np.all(r.q <= robot.upper)
+    assert min(branch_distance(robot, r.q, q) for r in found) <= 1e-5
+
+
+def test_numeric_solve_all_runs_the_starts_asked_and_says_so():
+    rows = [(0.3, 0.1, 0.2, 0), (1.1, 0.4, 0.05, 0), (-0.7, 0.3, 0.1, 0), (0.9, 0.05, 0.3, 0), (-1.2, 0.1, 0.02, 0),
+            (0.5, 0.07, 0.1, 0)]
+    robot = beekin.from_dh(rows)
+    T = beekin.fk(robot, np.array([0.4, -1.0, 2.0, 0.3, -0.6, 1.1]))
+    few = solve_all(robot, T[:3, 3], orientation=T[:3, :3], seed=1, starts=3)
+    assert few.starts == 3 and all(r.success for r in few)
+    assert few.warning is None or "starts=3 reached while still finding new branches" in few.warning
+    again = solve_all(robot, T[:3, 3], orientation=T[:3, :3], seed=1, starts=3)
+    np.testing.assert_array_equal([r.q for r in few], [r.q for r in again])  # the seed fixes the list
+    many = solve_all(robot, T[:3, 3], orientation=T[:3, :3], seed=1)
+    assert many.starts >= 128 and len(many) >= len(few)
+    for r in few:  # each branch the first 3 starts list is one of the longer search's
+        assert np.abs(beekin.fk(robot, r.q) - T).max() <= 1e-5
+        assert min(branch_distance(robot, m.q, r.q) for m in many) <= 1e-3

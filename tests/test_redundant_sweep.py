@@ -140,3 +140,44 @@ def test_cli_free_joint(capsys):
     assert {"branch", "sample"} <= set(out[0]) and "joint 2 swept over" in captured.err
     assert main(args + ["--free-joint", "9"]) == 2
     assert "free_joint" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("name, k", [("iiwa14", 2), ("panda", 6), ("panda", 2), ("iiwa14", 1)])
+def test_the_followed_decomposition_solves_as_a_fresh_classification(name, k):
+    # The decomposition found at the first sample and carried along the sweep gives, at every
+    # sample where it holds, the branches of the chain classified afresh there (within 1e-7 rad);
+    # where the first sample's coincidences do not hold (iiwa14 joint 2 locked at its limit) it
+    # holds nowhere else and every sample is classified afresh.
+    from beekin.kinematics.decompose import decompose_frames
+    from beekin.solvers.analytic import kernel_args, solve_with
+    from beekin.solvers.redundant import _Followed, locked_all, packed_all, sweep_values
+
+    robot = beekin.load_robot(name)
+    frames, tool = joint_frames(robot)
+    values = sweep_values(robot, k, 12)
+    F, tools = locked_all(frames, tool, int(robot.joint_types[k]), k, values)
+    pres, tips = packed_all(F, tools)
+    for j, v in enumerate(values):  # the batched locked chains are locked_frames' one by one
+        f, t = locked_frames(frames, tool, int(robot.joint_types[k]), k, float(v))
+        np.testing.assert_allclose(F[j], f, atol=1e-12)
+        np.testing.assert_allclose(tools[j], t, atol=1e-12)
+    keep = [j for j in range(7) if j != k]
+    lower, upper = np.ascontiguousarray(robot.lower[keep]), np.ascontiguousarray(robot.upper[keep])
+    types = np.ascontiguousarray(np.asarray(robot.joint_types)[keep])
+    followed = _Followed.of(decompose_frames(name, F[0], tools[0]), F, tools, pres, tips, lower, upper, types)
+    assert followed is not None and followed.ok[0]
+    assert followed.ok.sum() == (1 if (name, k) == ("iiwa14", 1) else len(values))
+    rng = np.random.default_rng(k)
+    compared = 0
+    for j in np.flatnonzero(followed.ok):
+        q = robot.lower + (0.1 + 0.8 * rng.random(7)) * (robot.upper - robot.lower)
+        q[k] = values[j]
+        T = beekin.fk(robot, q)
+        mine = solve_with(followed.args(j), T)
+        fresh = solve_with(kernel_args(decompose_frames(name, F[j], tools[j]), lower, upper, pres[j], tips[j], types),
+                           T)
+        assert len(mine) == len(fresh)
+        if len(mine):
+            np.testing.assert_allclose(np.sort(mine, axis=0), np.sort(fresh, axis=0), atol=1e-7)
+            compared += 1
+    assert compared >= 1
