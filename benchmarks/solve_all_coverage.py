@@ -1,9 +1,11 @@
 """Numeric solve_all on arms without a closed form: does beekin.solve_all(..., solver="hybrid") find
 every branch? Random 6R arms (random modified D-H twists, lengths and offsets, limits +-pi; each
 checked to have no closed-form decomposition), random reachable full poses (FK of a random in-limit
-configuration). Ground truth per pose: one LM descent (the hybrid's settings) from each of
-`--truth` uniform random starts, the successes deduplicated by branch (1e-3 rad max-norm). Reported:
-the share of ground-truth branches that solve_all lists (within 1e-3 rad), branches per pose, and
+configuration). Ground truth per pose: two LM descents (the hybrid's settings) from each of
+`--truth` uniform random starts, one clipped at the limits and one through the limits that span a
+turn, the successes polished to 1e-12 (`polished`) and deduplicated by branch (1e-3 rad max-norm,
+whole turns wrapped). Reported: the share of ground-truth branches that solve_all lists (its
+answers polished likewise, within 1e-3 rad), branches per pose, the starts it ran, and
 solve_all's wall time per pose (median and 90th percentile, the public call, timed with
 time.perf_counter). Targets: coverage >= 99 %, median time <= 5 ms.
 
@@ -55,10 +57,23 @@ def ground_truth(robot, T, starts: int, rng) -> np.ndarray:
     clipped, ok, _ = hybrid.branch_search(problem, robot.lower + unit * (robot.upper - robot.lower))
     opened, same = _spread_joints(robot)
     opened, _, _, _ = hybrid.spread_search(problem, unit, np.zeros(6), starts, opened, same, 1e-3)
-    ends = np.concatenate([opened, clipped[ok]])
+    ends = polished(robot, T, np.concatenate([opened, clipped[ok]]))
     keep = np.empty(len(ends), dtype=np.int64)
     k = distinct_rows(ends, np.ones(len(ends), dtype=bool), same, 1e-3, keep)
     return ends[keep[:k]]
+
+
+def polished(robot, T, qs: np.ndarray) -> np.ndarray:
+    """qs (k, 6) [rad], each moved by LM (clipped, from itself) towards the root it approximates, to
+    1e-12 m / rad where LM gets there: near a singular configuration the points within 1e-6 of the
+    pose spread over more than 1e-3 rad, so unpolished ends of one root would count as several
+    branches. Branches are compared as roots: ground truth and solve_all's answers alike (the
+    answers themselves are left as solve_all returned them)."""
+    if len(qs) == 0:
+        return qs
+    problem = IKProblem.create(robot, T[:3, 3], orientation=T[:3, :3], tol=1e-12, rot_tol=1e-12)
+    out, _, _ = get_solver("hybrid")().branch_search(problem, np.clip(qs, robot.lower, robot.upper))
+    return out
 
 
 def branch_gap(robot, qs: np.ndarray, g: np.ndarray) -> np.ndarray:
@@ -96,7 +111,7 @@ def main() -> None:
             sols = beekin.solve_all(robot, T[:3, 3], orientation=T[:3, :3], solver="hybrid", seed=p, **extra)
             times.append(time.perf_counter() - start)
             ran.append(sols.starts)
-            ours = np.array([r.q for r in sols if r.success]).reshape(-1, 6)
+            ours = polished(robot, T, np.array([r.q for r in sols if r.success]).reshape(-1, 6))
             hit = sum(1 for g in truth if len(ours) and branch_gap(robot, ours, g).min() <= 1e-3)
             found += hit
             total += len(truth)
