@@ -8,7 +8,9 @@ Rows (all solutions of one full pose):
   - "search-arm" (axes 5 and 6 meet, nothing else: the 1-D search; EAIK has no decomposition
     for it, so no peer column);
   - "iiwa14 q3" / "panda q7" / "panda q3": beekin.solve_all(..., free_joint=k, samples=m) (closed
-    form, or the 1-D search for panda q3, per sample), per pose, and per sample.
+    form, or the 1-D search for panda q3, per sample), per pose, and per sample; beside them
+    (internal) what classifying the locked chain at every sample would cost per sample (the sweep
+    finds the decomposition once and follows it along the sweep).
 
     python benchmarks/geo_families.py --poses 300 --repeats 5
 """
@@ -22,7 +24,9 @@ import numpy as np
 
 import beekin
 from analytic_speed import eaik_robot, load
+from beekin.kinematics.decompose import decompose_frames, joint_frames
 from beekin.solvers.analytic import branch_solutions
+from beekin.solvers.redundant import locked_all, sweep_values
 
 
 def _median_us(times):
@@ -79,7 +83,8 @@ def main() -> None:
             t_k.append(time.perf_counter() - t)
     print(f"{'search-arm':10s} {_median_us(t_all):12.1f} {_median_us(t_k):10.1f} {'-':>8s} {'(no EAIK decomposition)':>24s}")
     print(f"\nsweeps, {args.samples} samples: beekin.solve_all(..., free_joint=k, samples={args.samples})")
-    print(f"{'arm':10s} {'per pose ms':>12s} {'per sample us':>14s} {'solutions':>10s} {'branches':>9s}  method")
+    print(f"{'arm':10s} {'per pose ms':>12s} {'per sample us':>14s} {'classify us':>12s} {'solutions':>10s} "
+          f"{'branches':>9s}  method")
     for name, k in (("iiwa14", 2), ("panda", 6), ("panda", 2)):
         robot = beekin.load_robot(name)
         rng = np.random.default_rng(args.seed)
@@ -95,8 +100,19 @@ def main() -> None:
                 counts.append(len(out))
                 branches.append(len(out.sweep.branches))
         med = float(np.median(times))
+        # internal: what classifying the locked chain afresh would add per sample (the sweep finds its
+        # decomposition once and follows it, solvers/redundant._Followed)
+        frames, tool = joint_frames(robot)
+        values = sweep_values(robot, k, args.samples)
+        F, tools = locked_all(frames, tool, int(robot.joint_types[k]), k, values)
+        classify = []
+        for _ in range(args.repeats):
+            t = time.perf_counter()
+            for j in range(len(values)):
+                decompose_frames(robot.name, F[j], tools[j])
+            classify.append((time.perf_counter() - t) / len(values))
         print(f"{name + ' q' + str(k + 1):10s} {1e3 * med:12.1f} {1e6 * med / args.samples:14.1f} "
-              f"{np.median(counts):10.0f} {np.median(branches):9.0f}  {out.sweep.method}")
+              f"{_median_us(classify):12.1f} {np.median(counts):10.0f} {np.median(branches):9.0f}  {out.sweep.method}")
 
 
 if __name__ == "__main__":

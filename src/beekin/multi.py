@@ -102,11 +102,14 @@ def solve_all(robot, position=None, *, orientation=None, pose=None, rpy=None, ro
     A solver that lists its branches itself (the closed-form "analytic" solver: one kernel call,
     every branch FK-checked) gives the complete list. The hybrid solver, on a target with as many
     joints as dimensions (no collision checks, no secondary goals) and with neither `attempts` nor
-    `patience` given, runs one Levenberg-Marquardt descent from each of `starts` configurations
-    spread over the limits (a randomly shifted Sobol sequence drawn from the seed; 512 at first,
-    doubled while the later half finds new branches) in compiled calls, and keeps each success more than `distinct_tol` [rad or m] (max-norm, continuous joints and
-    joints spanning more than a turn wrapped) from every branch kept; still finding new branches
-    at `starts` is reported in `warning` (more may exist). Any other solver (or the
+    `patience` given, runs Levenberg-Marquardt descents from configurations spread over the limits
+    (a randomly shifted Sobol sequence drawn from the seed) in one compiled call, joints whose
+    limits span a whole turn descended through their limits and wrapped back into them, and keeps
+    each success more than `distinct_tol` [rad or m] (max-norm, continuous joints and joints
+    spanning a turn wrapped) from every branch kept; it runs at least SPREAD_FIRST (128) starts and
+    stops once the later half of the starts run found no new branch, or at `starts`; the result's
+    `starts` says how many ran, and still finding new branches at `starts` is reported in
+    `warning` (more may exist). Any other solver (or the
     hybrid given `attempts` or `patience`) runs up to `attempts` times (default 100), attempt i
     seeded by `beekin._seeding.kernel_seeds(seed, attempts)[i]` and started from a uniform random
     configuration drawn from that seed, keeping each distinct successful answer likewise; it stops
@@ -120,7 +123,8 @@ def solve_all(robot, position=None, *, orientation=None, pose=None, rpy=None, ro
             (3, 3) matrix or a (4,) quaternion in quat_order; three numbers only as rpy= or rotvec=).
         max_solutions: at most this many branches (>= 1), or None for all found.
         starts: the spread search's largest number of descents (default SPREAD_STARTS = 2048; it
-            begins with 512 and doubles while the later half of its starts still finds new branches).
+            runs at least min(starts, 128) and stops once the later half of those run found no new
+            branch).
         attempts, patience: the repeated-solve search's budget (see above).
         q_ref, x0: (n,) reference posture [rad or m]; when either is given (q_ref first) the branches are
             ordered by weighted joint distance to it (TRAC-IK's "Distance" mode) and each is shown by its
