@@ -23,7 +23,8 @@ import time
 import numpy as np
 
 import beekin
-from analytic_speed import eaik_robot, load
+from analytic_speed import eaik_robot
+from analytic_speed import robot_by_name as load
 from beekin.kinematics.decompose import decompose_frames, joint_frames
 from beekin.solvers.analytic import branch_solutions
 from beekin.solvers.redundant import locked_all, sweep_values
@@ -39,7 +40,15 @@ def main() -> None:
     parser.add_argument("--repeats", type=int, default=5)
     parser.add_argument("--samples", type=int, default=64, help="free-joint samples of the sweep rows")
     parser.add_argument("--seed", type=int, default=3)
+    parser.add_argument("--sweeps-only", action="store_true", help="only the redundant arms' sweep rows")
     args = parser.parse_args()
+    if not args.sweeps_only:
+        families(args)
+    sweeps(args)
+
+
+def families(args) -> None:
+    """The sp5-arm, sp6-arm and search-arm rows."""
     print(f"{'arm':10s} {'solve_all us':>12s} {'kernel us':>10s} {'EAIK us':>8s} {'kernel/EAIK (min-max)':>24s}")
     for name in ("sp5-arm", "sp6-arm"):
         robot = load(name)
@@ -82,6 +91,10 @@ def main() -> None:
             branch_solutions(robot, T)
             t_k.append(time.perf_counter() - t)
     print(f"{'search-arm':10s} {_median_us(t_all):12.1f} {_median_us(t_k):10.1f} {'-':>8s} {'(no EAIK decomposition)':>24s}")
+
+
+def sweeps(args) -> None:
+    """The redundant arms' sweep rows."""
     print(f"\nsweeps, {args.samples} samples: beekin.solve_all(..., free_joint=k, samples={args.samples})")
     print(f"{'arm':10s} {'per pose ms':>12s} {'per sample us':>14s} {'classify us':>12s} {'solutions':>10s} "
           f"{'branches':>9s}  method")

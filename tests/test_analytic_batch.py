@@ -199,6 +199,8 @@ def test_numeric_solve_all_keeps_limits_narrower_than_a_turn():
 def test_numeric_solve_all_runs_the_starts_asked_and_says_so():
     rows = [(0.3, 0.1, 0.2, 0), (1.1, 0.4, 0.05, 0), (-0.7, 0.3, 0.1, 0), (0.9, 0.05, 0.3, 0), (-1.2, 0.1, 0.02, 0),
             (0.5, 0.07, 0.1, 0)]
+    from beekin.multi import SPREAD_FIRST
+
     robot = beekin.from_dh(rows)
     T = beekin.fk(robot, np.array([0.4, -1.0, 2.0, 0.3, -0.6, 1.1]))
     few = solve_all(robot, T[:3, 3], orientation=T[:3, :3], seed=1, starts=3)
@@ -207,7 +209,20 @@ def test_numeric_solve_all_runs_the_starts_asked_and_says_so():
     again = solve_all(robot, T[:3, 3], orientation=T[:3, :3], seed=1, starts=3)
     np.testing.assert_array_equal([r.q for r in few], [r.q for r in again])  # the seed fixes the list
     many = solve_all(robot, T[:3, 3], orientation=T[:3, :3], seed=1)
-    assert many.starts >= 128 and len(many) >= len(few)
+    assert many.starts >= SPREAD_FIRST and len(many) >= len(few)
     for r in few:  # each branch the first 3 starts list is one of the longer search's
         assert np.abs(beekin.fk(robot, r.q) - T).max() <= 1e-5
         assert min(branch_distance(robot, m.q, r.q) for m in many) <= 1e-3
+
+
+def test_numeric_solve_all_of_an_unreachable_pose_stops_and_fails():
+    from beekin.multi import SPREAD_FIRST
+
+    rows = [(0.3, 0.1, 0.2, 0), (1.1, 0.4, 0.05, 0), (-0.7, 0.3, 0.1, 0), (0.9, 0.05, 0.3, 0), (-1.2, 0.1, 0.02, 0),
+            (0.5, 0.07, 0.1, 0)]
+    robot = beekin.from_dh(rows)
+    T = beekin.fk(robot, np.zeros(6))
+    far = T[:3, 3] * (3.0 / np.linalg.norm(T[:3, 3]))  # 3 m away: the arm reaches about 1.5 m
+    found = solve_all(robot, far, orientation=T[:3, :3], seed=0)
+    assert found.starts == 4 * SPREAD_FIRST  # no descent succeeded: the search gave up
+    assert len(found) == 1 and not found[0].success and found[0].position_error > 1.0

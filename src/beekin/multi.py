@@ -106,10 +106,11 @@ def solve_all(robot, position=None, *, orientation=None, pose=None, rpy=None, ro
     (a randomly shifted Sobol sequence drawn from the seed) in one compiled call, joints whose
     limits span a whole turn descended through their limits and wrapped back into them, and keeps
     each success more than `distinct_tol` [rad or m] (max-norm, continuous joints and joints
-    spanning a turn wrapped) from every branch kept; it runs at least SPREAD_FIRST (128) starts and
-    stops once the later half of the starts run found no new branch, or at `starts`; the result's
-    `starts` says how many ran, and still finding new branches at `starts` is reported in
-    `warning` (more may exist). Any other solver (or the
+    spanning a turn wrapped) from every branch kept; it runs at least SPREAD_FIRST (192) starts and
+    stops once the later half of the starts run found no new branch, every branch found was
+    reached by at least two descents and at least 16 descents succeeded (or, with none
+    successful, after 768 starts), or at `starts`; the result's `starts` says how many ran, and
+    stopping at `starts` before that is reported in `warning` (more may exist). Any other solver (or the
     hybrid given `attempts` or `patience`) runs up to `attempts` times (default 100), attempt i
     seeded by `beekin._seeding.kernel_seeds(seed, attempts)[i]` and started from a uniform random
     configuration drawn from that seed, keeping each distinct successful answer likewise; it stops
@@ -123,8 +124,7 @@ def solve_all(robot, position=None, *, orientation=None, pose=None, rpy=None, ro
             (3, 3) matrix or a (4,) quaternion in quat_order; three numbers only as rpy= or rotvec=).
         max_solutions: at most this many branches (>= 1), or None for all found.
         starts: the spread search's largest number of descents (default SPREAD_STARTS = 2048; it
-            runs at least min(starts, 128) and stops once the later half of those run found no new
-            branch).
+            runs at least min(starts, 192) and stops as said above).
         attempts, patience: the repeated-solve search's budget (see above).
         q_ref, x0: (n,) reference posture [rad or m]; when either is given (q_ref first) the branches are
             ordered by weighted joint distance to it (TRAC-IK's "Distance" mode) and each is shown by its
@@ -294,8 +294,9 @@ def solve_all(robot, position=None, *, orientation=None, pose=None, rpy=None, ro
 
 
 _NO_HISTORY = np.zeros(1)
-SPREAD_FIRST = 128  # LM starts the spread search runs at least (see _spread_search)
+SPREAD_FIRST = 192  # LM starts the spread search runs at least (see _spread_search)
 SPREAD_STARTS = 2048  # ... and at most (benchmarks/solve_all_coverage.py measures the coverage)
+SPREAD_SUCCESSES = 16  # ... going on while fewer descents than this succeeded (unless none did after 4 x SPREAD_FIRST)
 
 
 def _ordered(robot, problem, kept: list, ref, weights) -> list:
@@ -358,10 +359,10 @@ def _spread_search(instance, problem, starts: int, root, distinct_tol: float, ma
     seed gives the same list). instance.spread_search runs LM descents from them in order in one
     compiled call, joints spanning a turn descended through their limits (_opened_joints), keeping
     each success more than distinct_tol apart by branch (continuous joints and joints spanning more
-    than a turn wrapped) from those kept; it runs at least SPREAD_FIRST starts and stops once the
-    later half of those run found no new branch (or at `starts`).
+    than a turn wrapped) from those kept; it runs at least SPREAD_FIRST starts and stops as
+    _kernels.multistart.spread_branches says (SPREAD_SUCCESSES successes at least), or at `starts`.
     Returns ((ends (k, n), results), warning, starts run): a warning when max_solutions cut the list,
-    or when `starts` were run while the later half still found a new branch (more may exist)."""
+    or when `starts` were run before the stopping rule was met (more may exist)."""
     robot = problem.robot
     n = robot.dof
     unit = _sobol(n, 1 << (starts - 1).bit_length())[:starts]
@@ -369,11 +370,12 @@ def _spread_search(instance, problem, starts: int, root, distinct_tol: float, ma
     opened, same = _spread_joints(robot)
     start = time.perf_counter()
     ends, ran, total, late = instance.spread_search(problem, unit, shift, min(starts, SPREAD_FIRST), opened, same,
-                                                    float(distinct_tol))
+                                                    float(distinct_tol), SPREAD_SUCCESSES)
     elapsed = time.perf_counter() - start
     warning = None
     if late:
-        warning = f"starts={starts} reached while still finding new branches: there may be more"
+        warning = (f"starts={starts} reached while still finding new branches (or branches reached only once): "
+                   "there may be more")
     if max_solutions is not None and len(ends) > max_solutions:
         warning = f"max_solutions={max_solutions} reached: there may be more branches"
         ends = ends[:max_solutions]

@@ -80,8 +80,8 @@ def _branch_gap(a, b, n, same, distinct_tol):
 
 
 @nb.njit(cache=True, nogil=True)
-def spread_branches(prob, full, tol, rot_tol, unit, shift, first, lm_iters, lam0, max_step, opened, same, distinct_tol,
-                    ends, kept):
+def spread_branches(prob, full, tol, rot_tol, unit, shift, first, min_successes, lm_iters, lam0, max_step, opened, same,
+                    distinct_tol, ends, kept):
     """The numeric solve_all's search: one LM descent (lm.lm_descend) from each start in order, each
     success kept when more than distinct_tol [rad or m] (max-norm, the differences of `same` (n,)
     bool joints wrapped into [-pi, pi)) from every branch kept before it. Start k is
@@ -90,17 +90,21 @@ def spread_branches(prob, full, tol, rot_tol, unit, shift, first, lm_iters, lam0
 
     Joints marked `opened` (n,) bool (revolute, their limits spanning at least a turn) are not
     clipped at their limits during a descent, which may pass through them as the joint's motion is
-    2 pi periodic; each end is then wrapped into [lower, lower + 2 pi), inside the limits. (Clipped,
-    most descents that need to cross such a limit stall against it: on random 6R arms with limits
-    +-pi, opening them took the share of successful descents from about 10 % to 47 % and the
-    smallest basin of a branch from 0.2 % to 1.3 % of uniform starts.)
+    2 pi periodic; each end is then wrapped to the turn nearest the middle of the limits, inside
+    them. (Clipped, most descents that need to cross such a limit stall against it: on random 6R
+    arms with limits +-pi, opening them took the share of successful descents from about 10 % to
+    47 % and the smallest basin of a branch from 0.2 % to 1.3 % of uniform starts.)
 
-    Stopping: after at least `first` starts, the search stops once the starts run are at least
-    twice the number it took to find the last new branch (no new branch in the later half), or at
-    the last point. ends (s, n) receive the descents' ends (only the first `ran` rows are written),
+    Stopping: after at least `first` starts, the search stops once (a) the starts run are at least
+    twice the number it took to find the last new branch (no new branch in the later half), (b)
+    every branch kept was reached by two successes or more (a branch seen once says that branches
+    with basins that small may be unseen: the Good-Turing estimate of the chance that the next
+    start finds a new branch is the share of branches seen once), and (c) at least min_successes
+    descents succeeded, or none did after 4 x first starts (an unreachable target); else at the
+    last point. ends (s, n) receive the descents' ends (only the first `ran` rows are written),
     kept (s,) int64 the indices of the rows kept, in the order found.
     Returns (ran: starts descended, count: branches kept, nfev: FK evaluations in all, late: True
-    when the last row was reached while the later half still found a new branch)."""
+    when the last point was reached before the rule was met)."""
     s = unit.shape[0]
     n = unit.shape[1]
     lower = prob.lower.copy()
@@ -113,15 +117,20 @@ def spread_branches(prob, full, tol, rot_tol, unit, shift, first, lm_iters, lam0
                          prob.rotation, prob.orientation_weight, prob.centre, lower, upper, prob.continuous,
                          prob.secondary, prob.collision, prob.coupling)
     base = prob.lower
+    middle = 0.5 * (prob.lower + prob.upper)
     two_pi = 2.0 * math.pi
     ws = make_workspace(n)
     q = np.empty(n)
+    hits = np.zeros(s, dtype=np.int64)  # successes in each kept branch
     count = 0
+    singles = 0  # branches reached by one success only
     nfev = 0
     last = 0  # starts run when the last new branch was found
     ran = 0
+    successes = 0
     for k in range(s):
-        if k >= first and k >= 2 * last:
+        if (k >= first and k >= 2 * last and singles == 0
+                and (successes >= min_successes or (successes == 0 and k >= 4 * first))):
             break
         for j in range(n):
             u = unit[k, j] + shift[j]
@@ -133,19 +142,25 @@ def spread_branches(prob, full, tol, rot_tol, unit, shift, first, lm_iters, lam0
         ran = k + 1
         for j in range(n):
             v = q[j]
-            if opened[j]:
-                v = base[j] + (v - base[j]) % two_pi
+            if opened[j]:  # the turn nearest the middle of the limits: inside them
+                v = middle[j] + (v - middle[j] + math.pi) % two_pi - math.pi
             ends[k, j] = v
         if code != LM_SUCCESS:
             continue
+        successes += 1
         new = True
         for c in range(count):
             if _branch_gap(ends[k], ends[kept[c]], n, same, distinct_tol) <= distinct_tol:
                 new = False
+                hits[c] += 1
+                if hits[c] == 2:
+                    singles -= 1
                 break
         if new:
             kept[count] = k
+            hits[count] = 1
             count += 1
+            singles += 1
             last = k + 1
-    late = ran == s and 2 * last > s
+    late = ran == s and (2 * last > s or singles > 0 or 0 < successes < min_successes)
     return ran, count, nfev, late

@@ -168,15 +168,16 @@ class Hybrid(Solver):
         return q, ok, nfev
 
     def spread_search(self, problem, unit: np.ndarray, shift: np.ndarray, first: int, opened: np.ndarray,
-                      same: np.ndarray, distinct_tol: float):
+                      same: np.ndarray, distinct_tol: float, min_successes: int = 1):
         """beekin.solve_all's search in one compiled call (_kernels.multistart.spread_branches): LM
         descents (this solver's lm_iters, lam0, max_step) from the starts lower + ((unit[k] + shift)
         mod 1) * (upper - lower) in order (unit (s, n) in [0, 1), shift (n,) in [0, 1)), at least
-        `first`, until the later half of those run found no new branch; opened (n,) bool: joints
+        `first`, until the later half of those run found no new branch, each branch was reached
+        twice and min_successes descents succeeded (see spread_branches); opened (n,) bool: joints
         descended through their limits (spanning a turn) and wrapped back; same (n,) bool: joints
         whose differences are wrapped when telling branches apart (distinct_tol [rad or m],
         max-norm). Returns (ends (k, n) of the k distinct successes, in the order found, starts run,
-        FK evaluations, late: the last start reached while still finding new branches)."""
+        FK evaluations, late: the last start reached before the stopping rule was met)."""
         s, n = unit.shape
         ends = np.empty((s, n))
         kept = np.empty(s, dtype=np.int64)
@@ -184,6 +185,6 @@ class Hybrid(Solver):
         ran, count, nfev, late = spread_branches(
             problem.record, problem.orientation is not None, float(problem.tol), float(problem.rot_tol),
             np.ascontiguousarray(unit, dtype=np.float64), np.ascontiguousarray(shift, dtype=np.float64), int(first),
-            int(p.lm_iters), float(p.lam0), float(p.max_step), np.ascontiguousarray(opened, dtype=np.bool_),
+            int(min_successes), int(p.lm_iters), float(p.lam0), float(p.max_step), np.ascontiguousarray(opened, dtype=np.bool_),
             np.ascontiguousarray(same, dtype=np.bool_), float(distinct_tol), ends, kept)
         return ends[kept[:count]], int(ran), int(nfev), bool(late)

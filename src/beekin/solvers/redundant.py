@@ -233,8 +233,8 @@ class _Followed:
         scale = np.maximum(1.0, np.maximum(np.abs(O).max(axis=(1, 2)), np.abs(tool_frame[:, :3, 3]).max(axis=1)))
         points = np.cumsum(d.P[:6], axis=0)
         along = np.einsum("ij,ij->i", points - O[0], A[0])
-        tol = LENGTH_TOL * scale[0]
-        if np.abs(O[0] + along[:, None] * A[0] - points).max() > tol or np.abs(d.rt0 - tool_frame[0, :3, :3]).max() > 1e-9:
+        off_axis = np.abs(O[0] + along[:, None] * A[0] - points).max()
+        if off_axis > LENGTH_TOL * scale[0] or np.abs(d.rt0 - tool_frame[0, :3, :3]).max() > 1e-9:
             return None
         merged = np.array([i > 0 and not d.P[i].any() for i in range(6)])
         H = A.copy()
