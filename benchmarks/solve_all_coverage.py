@@ -10,7 +10,8 @@ solve_all's wall time per pose (median and 90th percentile, the public call, tim
 time.perf_counter). Targets: coverage >= 99 %, median time <= 5 ms.
 
 The figures (coverage, time) are the public beekin.solve_all's; the internals imported below
-(IKProblem, get_solver, multistart.distinct_rows) build only the ground truth it is compared with.
+(IKProblem, get_solver, multistart.distinct_rows, multi._spread_joints) build only the ground truth
+it is compared with and polish both for the comparison (timed: solve_all alone).
 
     python benchmarks/solve_all_coverage.py --arms 10 --poses 10 --truth 10000
 """
