@@ -8,7 +8,9 @@ Rows (all solutions of one full pose):
   - "search-arm" (axes 5 and 6 meet, nothing else: the 1-D search; EAIK has no decomposition
     for it, so no peer column);
   - "iiwa14 q3" / "panda q7" / "panda q3": beekin.solve_all(..., free_joint=k, samples=m) (closed
-    form, or the 1-D search for panda q3, per sample), per pose, and per sample.
+    form, or the 1-D search for panda q3, per sample), per pose, and per sample; beside them
+    (internal) what classifying the locked chain at every sample would cost per sample (the sweep
+    finds the decomposition once and follows it along the sweep).
 
     python benchmarks/geo_families.py --poses 300 --repeats 5
 """
@@ -21,8 +23,11 @@ import time
 import numpy as np
 
 import beekin
-from analytic_speed import eaik_robot, load
+from analytic_speed import eaik_robot
+from analytic_speed import robot_by_name as load
+from beekin.kinematics.decompose import decompose_frames, joint_frames
 from beekin.solvers.analytic import branch_solutions
+from beekin.solvers.redundant import locked_all, sweep_values
 
 
 def _median_us(times):
@@ -35,7 +40,15 @@ def main() -> None:
     parser.add_argument("--repeats", type=int, default=5)
     parser.add_argument("--samples", type=int, default=64, help="free-joint samples of the sweep rows")
     parser.add_argument("--seed", type=int, default=3)
+    parser.add_argument("--sweeps-only", action="store_true", help="only the redundant arms' sweep rows")
     args = parser.parse_args()
+    if not args.sweeps_only:
+        families(args)
+    sweeps(args)
+
+
+def families(args) -> None:
+    """The sp5-arm, sp6-arm and search-arm rows."""
     print(f"{'arm':10s} {'solve_all us':>12s} {'kernel us':>10s} {'EAIK us':>8s} {'kernel/EAIK (min-max)':>24s}")
     for name in ("sp5-arm", "sp6-arm"):
         robot = load(name)
@@ -78,8 +91,13 @@ def main() -> None:
             branch_solutions(robot, T)
             t_k.append(time.perf_counter() - t)
     print(f"{'search-arm':10s} {_median_us(t_all):12.1f} {_median_us(t_k):10.1f} {'-':>8s} {'(no EAIK decomposition)':>24s}")
+
+
+def sweeps(args) -> None:
+    """The redundant arms' sweep rows."""
     print(f"\nsweeps, {args.samples} samples: beekin.solve_all(..., free_joint=k, samples={args.samples})")
-    print(f"{'arm':10s} {'per pose ms':>12s} {'per sample us':>14s} {'solutions':>10s} {'branches':>9s}  method")
+    print(f"{'arm':10s} {'per pose ms':>12s} {'per sample us':>14s} {'classify us':>12s} {'solutions':>10s} "
+          f"{'branches':>9s}  method")
     for name, k in (("iiwa14", 2), ("panda", 6), ("panda", 2)):
         robot = beekin.load_robot(name)
         rng = np.random.default_rng(args.seed)
@@ -95,8 +113,19 @@ def main() -> None:
                 counts.append(len(out))
                 branches.append(len(out.sweep.branches))
         med = float(np.median(times))
+        # internal: what classifying the locked chain afresh would add per sample (the sweep finds its
+        # decomposition once and follows it, solvers/redundant._Followed)
+        frames, tool = joint_frames(robot)
+        values = sweep_values(robot, k, args.samples)
+        F, tools = locked_all(frames, tool, int(robot.joint_types[k]), k, values)
+        classify = []
+        for _ in range(args.repeats):
+            t = time.perf_counter()
+            for j in range(len(values)):
+                decompose_frames(robot.name, F[j], tools[j])
+            classify.append((time.perf_counter() - t) / len(values))
         print(f"{name + ' q' + str(k + 1):10s} {1e3 * med:12.1f} {1e6 * med / args.samples:14.1f} "
-              f"{np.median(counts):10.0f} {np.median(branches):9.0f}  {out.sweep.method}")
+              f"{_median_us(classify):12.1f} {np.median(counts):10.0f} {np.median(branches):9.0f}  {out.sweep.method}")
 
 
 if __name__ == "__main__":

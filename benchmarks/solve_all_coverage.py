@@ -1,14 +1,17 @@
 """Numeric solve_all on arms without a closed form: does beekin.solve_all(..., solver="hybrid") find
 every branch? Random 6R arms (random modified D-H twists, lengths and offsets, limits +-pi; each
 checked to have no closed-form decomposition), random reachable full poses (FK of a random in-limit
-configuration). Ground truth per pose: one LM descent (the hybrid's settings) from each of
-`--truth` uniform random starts, the successes deduplicated by branch (1e-3 rad max-norm). Reported:
-the share of ground-truth branches that solve_all lists (within 1e-3 rad), branches per pose, and
+configuration). Ground truth per pose: two LM descents (the hybrid's settings) from each of
+`--truth` uniform random starts, one clipped at the limits and one through the limits that span a
+turn, the successes polished to 1e-12 (`polished`) and deduplicated by branch (1e-3 rad max-norm,
+whole turns wrapped). Reported: the share of ground-truth branches that solve_all lists (its
+answers polished likewise, within 1e-3 rad), branches per pose, the starts it ran, and
 solve_all's wall time per pose (median and 90th percentile, the public call, timed with
 time.perf_counter). Targets: coverage >= 99 %, median time <= 5 ms.
 
 The figures (coverage, time) are the public beekin.solve_all's; the internals imported below
-(IKProblem, get_solver, multistart.distinct_rows) build only the ground truth it is compared with.
+(IKProblem, get_solver, multistart.distinct_rows, multi._spread_joints) build only the ground truth
+it is compared with and polish both for the comparison (timed: solve_all alone).
 
     python benchmarks/solve_all_coverage.py --arms 10 --poses 10 --truth 10000
 """
@@ -23,7 +26,8 @@ import numpy as np
 import beekin
 from beekin._kernels.multistart import distinct_rows
 from beekin.exceptions import RobotModelError
-from beekin.kinematics.decompose import branch_distance, decompose
+from beekin.kinematics.decompose import decompose
+from beekin.multi import _spread_joints
 from beekin.problem import IKProblem
 from beekin.solvers import get_solver
 
@@ -44,14 +48,42 @@ def random_arm(seed: int) -> beekin.Robot:
 
 
 def ground_truth(robot, T, starts: int, rng) -> np.ndarray:
-    """The distinct branches (k, 6) [rad] LM reaches from `starts` uniform random starts."""
+    """The distinct branches (k, 6) [rad] LM reaches from `starts` uniform random starts: the union of
+    two descents from each, one clipped at the joint limits (the hybrid's LM as beekin.solve runs
+    it) and one moving through the limits that span a turn and wrapped back (as solve_all's search
+    runs it, but from uniform random starts and without its stopping rule)."""
     problem = IKProblem.create(robot, T[:3, 3], orientation=T[:3, :3])
     hybrid = get_solver("hybrid")()
-    q0 = robot.lower + rng.random((starts, 6)) * (robot.upper - robot.lower)
-    ends, ok, _ = hybrid.branch_search(problem, q0)
-    keep = np.empty(starts, dtype=np.int64)
-    k = distinct_rows(ends, ok, np.asarray(robot.continuous, dtype=bool), 1e-3, keep)
+    unit = rng.random((starts, 6))
+    clipped, ok, _ = hybrid.branch_search(problem, robot.lower + unit * (robot.upper - robot.lower))
+    opened, same = _spread_joints(robot)
+    opened, _, _, _ = hybrid.spread_search(problem, unit, np.zeros(6), starts, opened, same, 1e-3)
+    ends = polished(robot, T, np.concatenate([opened, clipped[ok]]))
+    keep = np.empty(len(ends), dtype=np.int64)
+    k = distinct_rows(ends, np.ones(len(ends), dtype=bool), same, 1e-3, keep)
     return ends[keep[:k]]
+
+
+def polished(robot, T, qs: np.ndarray) -> np.ndarray:
+    """qs (k, 6) [rad], each moved by LM (clipped, from itself) towards the root it approximates, to
+    1e-12 m / rad where LM gets there: near a singular configuration the points within 1e-6 of the
+    pose spread over more than 1e-3 rad, so unpolished ends of one root would count as several
+    branches. Branches are compared as roots: ground truth and solve_all's answers alike (the
+    answers themselves are left as solve_all returned them)."""
+    if len(qs) == 0:
+        return qs
+    problem = IKProblem.create(robot, T[:3, 3], orientation=T[:3, :3], tol=1e-12, rot_tol=1e-12)
+    out, _, _ = get_solver("hybrid")().branch_search(problem, np.clip(qs, robot.lower, robot.upper))
+    return out
+
+
+def branch_gap(robot, qs: np.ndarray, g: np.ndarray) -> np.ndarray:
+    """Max-norm distances (k,) [rad] of the rows of qs (k, 6) from g (6,), differences wrapped into
+    [-pi, pi) in every joint whose limits span a turn (a whole turn of it is the same pose)."""
+    same = _spread_joints(robot)[1]
+    d = np.asarray(qs) - g
+    d = np.where(same, (d + np.pi) % (2 * np.pi) - np.pi, d)
+    return np.abs(d).max(axis=-1)
 
 
 def main() -> None:
@@ -63,7 +95,7 @@ def main() -> None:
     parser.add_argument("--seed", type=int, default=0)
     args = parser.parse_args()
     found = total = 0
-    times, branches, missed_poses = [], [], 0
+    times, branches, missed_poses, ran = [], [], 0, []
     warm = random_arm(10_000)
     Tw = beekin.fk(warm, np.zeros(6))
     beekin.solve_all(warm, Tw[:3, 3], orientation=Tw[:3, :3], solver="hybrid", seed=0)  # compile / load
@@ -79,8 +111,9 @@ def main() -> None:
             start = time.perf_counter()
             sols = beekin.solve_all(robot, T[:3, 3], orientation=T[:3, :3], solver="hybrid", seed=p, **extra)
             times.append(time.perf_counter() - start)
-            ours = np.array([r.q for r in sols if r.success]).reshape(-1, 6)
-            hit = sum(1 for g in truth if len(ours) and branch_distance(robot, ours, g).min() <= 1e-3)
+            ran.append(sols.starts)
+            ours = polished(robot, T, np.array([r.q for r in sols if r.success]).reshape(-1, 6))
+            hit = sum(1 for g in truth if len(ours) and branch_gap(robot, ours, g).min() <= 1e-3)
             found += hit
             total += len(truth)
             branches.append(len(truth))
@@ -91,6 +124,7 @@ def main() -> None:
     print(f"ground-truth branches per pose: mean {np.mean(branches):.2f}, max {max(branches)}")
     print(f"solve_all (hybrid) coverage {100 * coverage:.2f}% ({found}/{total}; {missed_poses} poses missed a branch)")
     print(f"solve_all time per pose: median {np.median(ms):.2f} ms, p90 {np.quantile(ms, 0.9):.2f} ms, max {ms.max():.2f} ms")
+    print(f"starts run per pose: median {np.median(ran):.0f}, max {max(ran)}")
     print(f"targets: coverage >= {100 * TARGET_COVERAGE:g}% {'met' if coverage >= TARGET_COVERAGE else 'MISSED'}; "
           f"median <= {TARGET_MS:g} ms {'met' if np.median(ms) <= TARGET_MS else 'MISSED'}")
 
