@@ -370,7 +370,18 @@ def _analytic_all(robot, position, orientation, x0, seed, max_solutions, tol, ro
         warning = f"max_solutions={max_solutions} reached: {len(rows) - max_solutions} more branches not listed"
         rows = rows[:max_solutions]
     kept = results_of_rows(rows, elapsed, robot.name, tol, rot_tol)
-    return Solutions(kept, None, range(len(kept)), complete=warning is None, warning=warning, robot=robot)
+    return _branch_list(kept, robot, warning)
+
+
+def _branch_list(kept: list, robot, warning) -> Solutions:
+    """Solutions(kept, None, range(len(kept)), complete=warning is None, warning=warning, robot=robot)
+    without its keyword-argument handling (~2 us, a fifth of the closed form's solve_all): the same
+    attributes set directly (tests/test_analytic_batch.py compares them with the general route's)."""
+    out = list.__new__(Solutions)
+    out.extend(kept)
+    out.__dict__.update(sweep=None, sample=[], _copies=None, _robot=robot, branch=list(range(len(kept))),
+                        complete=warning is None, warning=warning)
+    return out
 
 
 def _swept(problem, free_joint, samples, seed, max_solutions) -> Solutions:

@@ -146,52 +146,111 @@ def _miss(pe: float, re, tol: float, rot_tol) -> str:
             else f"orientation error {re:.3g} rad exceeds rot_tol {rot_tol:g} rad")
 
 
-def result_of_row(row: np.ndarray, count: int, elapsed: float, robot_name: str, tol: float, rot_tol: float) -> IKResult:
-    """The IKResult of beekin.solve from the entry kernel's row (ROW_WIDTH,) (mode 0) of a pose with
-    `count` >= 1 branches, as Solver._result gives it (status, message, fields)."""
-    q = row[:6].copy()
+def _solve_fields(row: np.ndarray, count: int, elapsed: float, robot_name: str, tol: float, rot_tol: float) -> dict:
+    """Every IKResult field of beekin.solve's answer from the entry kernel's row (ROW_WIDTH,) (mode 0)
+    of a pose with `count` >= 1 branches, as Solver._result gives them (status, message, fields)."""
     pe, re, f = row[COL_POS:COL_FUN + 1].tolist()
     ok = pe <= tol and re <= rot_tol
-    return IKResult._from_fields({
-        "q": q, "fun": f, "position_error": pe, "orientation_error": re, "success": ok,
+    return {
+        "q": row[:6].copy(), "fun": f, "position_error": pe, "orientation_error": re, "success": ok,
         "status": Status.CONVERGED if ok else Status.MAX_ITERATIONS,
         "message": _REACHED if ok else f"budget exhausted after 1 cycles: {_miss(pe, re, tol, rot_tol)}",
         "nfev": count, "nit": 1, "time_s": elapsed, "solver": "analytic", "params": {}, "history": np.array([f]),
         "robot": robot_name, "tol": tol, "rot_tol": rot_tol, "min_clearance": None, "collision_free": None,
-        "closest_pair": None})
+        "closest_pair": None}
+
+
+def _branch_fields(rows: np.ndarray, i: int, elapsed: float, robot_name: str, tol: float, rot_tol: float) -> dict:
+    """Every IKResult field of one solve_all entry from row i of the entry kernel's rows (k,
+    ROW_WIDTH) (mode 1); elapsed [s]: its share of the call's time."""
+    row = rows[i]
+    pe, re, f = row[COL_POS:COL_FUN + 1].tolist()
+    ok = pe <= tol and re <= rot_tol
+    return {
+        "q": row[:6].copy(), "fun": f, "position_error": pe, "orientation_error": re, "success": ok,
+        "status": Status.CONVERGED if ok else Status.MAX_ITERATIONS,
+        "message": _REACHED if ok else ("closed-form branch misses the tolerance: position error "
+                                        f"{pe:.3g} m, orientation error {re:.3g} rad"),
+        "nfev": 1, "nit": 1, "time_s": elapsed, "solver": "analytic", "params": {}, "history": np.array([f]),
+        "robot": robot_name, "tol": tol, "rot_tol": rot_tol, "min_clearance": None, "collision_free": None,
+        "closest_pair": None}
+
+
+class _Deferred:
+    """A field of _RowResult: read first, it builds every field of its instance from the kernel row
+    (into the instance's __dict__, which every later read finds first: a non-data descriptor)."""
+
+    __slots__ = ("name",)
+
+    def __init__(self, name: str):
+        self.name = name
+
+    def __get__(self, obj, owner=None):
+        if obj is None:  # on the class: the dataclass default, as IKResult's
+            return getattr(IKResult, self.name)
+        d = obj.__dict__
+        if self.name not in d:
+            _fill(obj)
+        return d[self.name]
+
+
+def _fill(obj) -> None:
+    d = obj.__dict__
+    make = d.get("_make")
+    if make is not None:  # (two threads may both fill: the values are the same)
+        d.update(make[0](*make[1:]))
+        d.pop("_make", None)
+
+
+def _rebuilt(fields: dict) -> IKResult:
+    return IKResult._from_fields(fields)
+
+
+class _RowResult(IKResult):
+    """An IKResult of the closed form's fast path whose fields are built from its kernel row when
+    first read (building 19 fields per branch in Python cost more than the closed form itself; most
+    callers read a few fields of a few entries). Every value is the kernel's: the row's settled
+    angles and their FK-checked errors. It reads, prints, copies and pickles as an IKResult (a
+    copy or a pickle is a plain IKResult)."""
+
+    def __repr__(self) -> str:
+        _fill(self)
+        return IKResult.__repr__(self).replace(type(self).__qualname__, "IKResult", 1)
+
+    def __reduce_ex__(self, protocol):
+        _fill(self)
+        return _rebuilt, (dict(self.__dict__),)
+
+
+for _field in IKResult.__dataclass_fields__:
+    setattr(_RowResult, _field, _Deferred(_field))
+del _field
+
+
+def _row_result(make: tuple) -> IKResult:
+    r = object.__new__(_RowResult)
+    r.__dict__["_make"] = make  # (the instance's own dict, created here: no frozen __setattr__ involved)
+    return r
+
+
+def result_of_row(row: np.ndarray, count: int, elapsed: float, robot_name: str, tol: float, rot_tol: float) -> IKResult:
+    """The IKResult of beekin.solve from the entry kernel's row (ROW_WIDTH,) (mode 0) of a pose with
+    `count` >= 1 branches, as Solver._result gives it (status, message, fields), its fields built
+    on first read (row is kept: the caller hands over a row no one else writes)."""
+    return _row_result((_solve_fields, row, count, elapsed, robot_name, tol, rot_tol))
 
 
 def results_of_rows(rows: np.ndarray, elapsed: float, robot_name: str, tol: float, rot_tol: float) -> list[IKResult]:
     """IKResults of solve_all from the entry kernel's rows (k, ROW_WIDTH) (mode 1): one per branch,
-    the elapsed time [s] shared out; nothing re-solved or re-checked. (Each result's dict is a copy
-    of one shared template with its own fields set: half the cost of a 19-key literal per branch.)"""
-    k = len(rows)
-    q = rows[:, :6].copy()
-    hist = rows[:, COL_FUN:COL_FUN + 1].copy()
-    base = {"q": None, "fun": 0.0, "position_error": 0.0, "orientation_error": 0.0, "success": True,
-            "status": Status.CONVERGED, "message": _REACHED, "nfev": 1, "nit": 1, "time_s": elapsed / k,
-            "solver": "analytic", "params": None, "history": None, "robot": robot_name, "tol": tol,
-            "rot_tol": rot_tol, "min_clearance": None, "collision_free": None, "closest_pair": None}
-    out = []
-    append = out.append
+    the elapsed time [s] shared out; nothing re-solved or re-checked; each result's fields built on
+    first read (rows is kept: the caller hands over rows no one else writes)."""
+    per = elapsed / len(rows)
     new = object.__new__
-    set_dict = object.__setattr__
-    for qi, hi, (pe, re, f) in zip(q, hist, rows[:, COL_POS:COL_FUN + 1].tolist()):
-        d = base.copy()
-        d["q"] = qi
-        d["fun"] = f
-        d["position_error"] = pe
-        d["orientation_error"] = re
-        d["history"] = hi
-        d["params"] = {}
-        if not (pe <= tol and re <= rot_tol):
-            d["success"] = False
-            d["status"] = Status.MAX_ITERATIONS
-            d["message"] = ("closed-form branch misses the tolerance: position error "
-                            f"{pe:.3g} m, orientation error {re:.3g} rad")
-        r = new(IKResult)
-        set_dict(r, "__dict__", d)
-        append(r)
+    out = []
+    for i in range(len(rows)):
+        r = new(_RowResult)
+        r.__dict__["_make"] = (_branch_fields, rows, i, per, robot_name, tol, rot_tol)
+        out.append(r)
     return out
 
 
