@@ -1,6 +1,7 @@
 """Closed-form IK through the public API against EAIK (all solutions, C++), on the same random full
 poses in the same run, per robot: beekin.solve(..., solver="analytic") and beekin.solve_all(...,
-solver="analytic") median wall time per pose, EAIK's IK call, and (labelled internal) the compiled
+solver="analytic") median wall time per pose, the same solve_all with every entry's q, success and
+errors read ("+ read": an entry builds its fields on first read), EAIK's IK call, and (labelled internal) the compiled
 entry call alone (analytic_batch.solve_pose: every branch solved, FK-checked and settled); the share
 of EAIK's in-limit solutions solve_all finds and the largest FK residual of what it returns. The four
 calls are interleaved pose by pose and the whole measurement repeated `--rounds` times: each figure is
@@ -30,7 +31,11 @@ from beekin.kinematics.decompose import decompose, joint_lines
 from beekin.problem import IKProblem
 from beekin.solvers.analytic import ROWS_SHAPE, closed_form_geometry
 
-TARGETS = {"solve_us": 15.0, "solve_all_us": 20.0, "max_err": 1e-10, "batch_per_s": 200_000.0}
+TARGETS = {"solve_us": 15.0, "solve_all_us": 15.0, "solve_all_geo_us": 20.0, "max_err": 1e-10,
+           "batch_per_s": 200_000.0}
+# solve_all <= 15 us on the UR5, the PUMA 560, a spherical-wrist arm and a random decomposable 6R;
+# the arms solved with subproblems 5 and 6 are held to the general solve_all target, 20 us
+GEO_NAMES = ("sp5-arm", "sp6-arm")
 
 
 def kuka_kr6() -> beekin.Robot:
@@ -107,7 +112,7 @@ def speed(robot, poses: int, rounds: int, seed: int) -> dict:
     p0, r0 = targets[0]
     beekin.solve(robot, p0, orientation=r0, solver="analytic")  # compile / load
     beekin.solve_all(robot, p0, orientation=r0, solver="analytic")
-    medians = {"solve": [], "solve_all": [], "kernel": [], "eaik": []}
+    medians = {"solve": [], "solve_all": [], "read": [], "kernel": [], "eaik": []}
     clock = time.perf_counter
     alls = sols = None
     for _ in range(rounds):
@@ -124,7 +129,11 @@ def speed(robot, poses: int, rounds: int, seed: int) -> dict:
             d = clock()
             sols.append(ref.IK(T))
             e = clock()
-            t["solve"][i], t["solve_all"][i], t["kernel"][i], t["eaik"][i] = b - a, c - b, d - c, e - d
+            for r in beekin.solve_all(robot, p, orientation=R, solver="analytic"):  # every entry read
+                r.q, r.success, r.position_error, r.orientation_error
+            f = clock()
+            t["solve"][i], t["solve_all"][i], t["kernel"][i], t["eaik"][i], t["read"][i] = (b - a, c - b, d - c, e - d,
+                                                                                            f - e)
         for k in medians:
             medians[k].append(1e6 * float(np.median(t[k])))
     found = total = 0
@@ -179,8 +188,8 @@ def main() -> None:
                                                            "sp6-arm"])
     args = parser.parse_args()
     print(f"{args.poses} poses x {args.rounds} rounds; median [min-max over rounds] per pose, microseconds")
-    print(f"{'robot':16s} {'family':>6s} {'solve':>18s} {'solve_all':>18s} {'kernel (internal)':>18s} "
-          f"{'EAIK':>18s} {'branches':>8s} {'of EAIK':>8s} {'max FK err':>10s}")
+    print(f"{'robot':16s} {'family':>6s} {'solve':>18s} {'solve_all':>18s} {'solve_all + read':>18s} "
+          f"{'kernel (internal)':>18s} {'EAIK':>18s} {'branches':>8s} {'of EAIK':>8s} {'max FK err':>10s}")
     verdicts = []
     for name in args.robots:
         robot = robot_by_name(name)
@@ -191,12 +200,12 @@ def main() -> None:
             return f"{m:6.1f} [{lo:5.1f}-{hi:5.1f}]"
 
         print(f"{robot.name[:16]:16s} {decompose(robot).family:6d} {cell('solve'):>18s} {cell('solve_all'):>18s} "
-              f"{cell('kernel'):>18s} {cell('eaik'):>18s} {r['branches']:8.2f} {100 * r['share']:7.1f}% "
-              f"{r['err']:10.1e}")
+              f"{cell('read'):>18s} {cell('kernel'):>18s} {cell('eaik'):>18s} {r['branches']:8.2f} "
+              f"{100 * r['share']:7.1f}% {r['err']:10.1e}")
+        all_us = TARGETS["solve_all_geo_us" if name in GEO_NAMES else "solve_all_us"]
         verdicts += [
             (robot.name, f"solve <= {TARGETS['solve_us']:g} us", r["solve"][0], r["solve"][0] <= TARGETS["solve_us"]),
-            (robot.name, f"solve_all <= {TARGETS['solve_all_us']:g} us", r["solve_all"][0],
-             r["solve_all"][0] <= TARGETS["solve_all_us"]),
+            (robot.name, f"solve_all <= {all_us:g} us", r["solve_all"][0], r["solve_all"][0] <= all_us),
             (robot.name, "100% of EAIK's solutions", 100 * r["share"], r["share"] == 1.0),
             (robot.name, f"FK error <= {TARGETS['max_err']:g}", r["err"], r["err"] <= TARGETS["max_err"]),
             (robot.name, "kernel <= EAIK (us)", r["kernel"][0], r["kernel"][0] <= r["eaik"][0]),

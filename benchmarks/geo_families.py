@@ -21,7 +21,21 @@ import time
 import numpy as np
 
 import beekin
-from analytic_speed import eaik_robot, load
+from analytic_speed import eaik_robot, robot_by_name
+
+# axes 5 and 6 meet, nothing else (modified D-H: alpha, a, d [rad, m]): the 1-D search family
+SEARCH_ARM = [(0.0, 0.0, 0.3), (-1.2, 0.15, 0.05), (0.9, 0.4, -0.1), (1.1, 0.1, 0.35), (-1.3, 0.12, 0.2),
+              (1.0, 0.0, 0.0)]
+
+
+def load(name):
+    """One of analytic_speed.GEO_ARMS, or "search-arm" (SEARCH_ARM), each with the tool 0.08 m along
+    the flange z."""
+    if name == "search-arm":
+        tool = np.eye(4)
+        tool[2, 3] = 0.08
+        return beekin.from_dh(SEARCH_ARM, tool=tool, name=name)
+    return robot_by_name(name)
 from beekin.solvers.analytic import branch_solutions
 
 

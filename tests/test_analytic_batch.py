@@ -159,3 +159,54 @@ def test_numeric_solve_all_finds_the_branches_of_a_ground_truth():
             assert branch_distance(robot, ours, g).min() <= 1e-3
         d = np.array([[branch_distance(robot, a, b) for b in ours] for a in ours])
         assert np.all(d[~np.eye(len(ours), dtype=bool)] > 1e-3)  # one entry per branch
+
+
+def test_fast_path_results_read_print_copy_and_pickle_as_the_general_routes():
+    import copy
+    import dataclasses
+    import pickle
+
+    robot = beekin.load_robot("ur5")
+    T = beekin.fk(robot, np.array([0.3, -1.1, 1.4, -0.6, 0.9, 0.2]))
+    p, R = T[:3, 3].copy(), T[:3, :3].copy()
+    fast = solve_all(robot, p, orientation=R, solver="analytic")
+    general = solve_all(robot, p, orientation=R, solver="analytic", tool=np.zeros(3))  # no fast path
+    assert vars(fast).keys() == vars(general).keys() and fast.branch == general.branch
+    for a, b in zip(fast, general):
+        assert isinstance(a, beekin.IKResult)
+        da, db = a.to_dict(history=True), b.to_dict(history=True)
+        for d in (da, db):  # (params: the general route lists the solver's time_limit, the fast path {})
+            d.pop("time_s"), d.pop("params")
+        assert da.keys() == db.keys()
+        for key in da:
+            if key in ("q", "history", "position_error", "orientation_error"):
+                np.testing.assert_allclose(da[key], db[key], atol=1e-14)
+            else:
+                assert da[key] == db[key], key
+        assert repr(a).startswith("IKResult(q=array(")
+        for c in (pickle.loads(pickle.dumps(a)), copy.deepcopy(a), dataclasses.replace(a)):
+            assert type(c) is beekin.IKResult or isinstance(c, beekin.IKResult)
+            np.testing.assert_array_equal(c.q, a.q)
+            assert (c.success, c.message, c.fun) == (a.success, a.message, a.fun)
+        with pytest.raises(dataclasses.FrozenInstanceError):
+            a.q = np.zeros(6)
+    one = beekin.solve(robot, p, orientation=R, solver="analytic")
+    assert one.robot == "ur5" and one.min_clearance is None and one.params == {} and one.history.shape == (1,)
+    assert pickle.loads(pickle.dumps(one)).to_dict() == one.to_dict()
+
+
+def test_a_nearly_ideal_model_is_polished_to_rounding():
+    # alpha written to 7 digits: the closed form of the ideal geometry misses by ~1e-8, Newton steps
+    # (damped, on the 6x6 Jacobian) take every branch to the FK check's 1e-10
+    a = 1.5707963
+    rows = [(a, 0.0, 0.6718, 0.0), (0.0, 0.4318, 0.0, 0.0), (-a, 0.0203, 0.15005, 0.0), (a, 0.0, 0.4318, 0.0),
+            (-a, 0.0, 0.0, 0.0), (0.0, 0.0, 0.0, 0.0)]
+    robot = beekin.from_dh(rows, convention="standard", name="near_ideal")
+    qs, Ts = _poses(robot, 6, 5)
+    for q, T in zip(qs, Ts):
+        found = solve_all(robot, T[:3, 3].copy(), orientation=T[:3, :3].copy(), solver="analytic")
+        ours = np.array([r.q for r in found])
+        assert found.complete and len(found) >= 2
+        for r in found:
+            assert r.success and np.abs(beekin.fk(robot, r.q) - T).max() <= 1e-10
+        assert branch_distance(robot, ours, q).min() < 1e-8

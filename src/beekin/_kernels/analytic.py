@@ -13,6 +13,7 @@ import numpy as np
 
 from .fk import fk_pose_scalars
 from .jacobian import fk_jacobian_into
+from .lm import damped_solve
 from .newton import pose_error_into
 from .objective import cost, settle_and_check
 from .subproblems import add, cross, dot, norm, rotate, scale, sp1, sp2, sp3, sp4, sub
@@ -80,12 +81,24 @@ def _pose_error(pre, tip, joint_types, q, target):
     return max(e, abs(px - target[0, 3]), abs(py - target[1, 3]), abs(pz - target[2, 3]))
 
 
-@nb.njit(cache=True, nogil=True)
-def _polish(pre, tip, joint_types, q, target, axes, pose, jac, point_last):
+POLISH_WORK = 36 + 16 + 36 + 3 + 6 + 36 + 6  # the float64 scratch of _polish
+
+
+@nb.njit(cache=True, nogil=True, _nrt=False)
+def _polish(pre, tip, joint_types, q, target, work):
     """Newton steps on the 6x6 Jacobian from a closed-form answer q (6,) (in place): the model of
     a robot file is only nearly ideal (a URDF's pi/2 written to 9 digits), so the closed form of
-    the ideal geometry lands within ~1e-9 and two steps take it to rounding."""
-    rhs = np.empty(6)
+    the ideal geometry lands within ~1e-9 and two steps take it to rounding. work (POLISH_WORK,):
+    scratch (no allocation: compiled without reference counting, as every caller's hot path)."""
+    axes = work[0:36].reshape((6, 6))
+    pose = work[36:52].reshape((4, 4))
+    jac = work[52:88].reshape((6, 6))
+    point_last = work[88:91]
+    rhs = work[91:97]
+    a = work[97:133].reshape((6, 6))
+    y = work[133:139]
+    for r in range(3):
+        point_last[r] = tip[r, 3]
     for _ in range(3):
         fk_jacobian_into(pre, tip, joint_types, point_last, q, axes, pose, jac)
         pose_error_into(pose, target, rhs)
@@ -94,13 +107,14 @@ def _polish(pre, tip, joint_types, q, target, axes, pose, jac, point_last):
             m = max(m, abs(rhs[r]))
         if m < 1e-15:
             return
-        # damped normal equations: a step exists at a singular configuration too
-        a = jac.T @ jac
+        # damped least squares, a step at a singular configuration too: dq = J^T (J J^T + 1e-12 I)^-1 rhs
+        # (= (J^T J + 1e-12 I)^-1 J^T rhs), by Cholesky
+        damped_solve(jac, 6, 1e-12, rhs, a, y)
         for j in range(6):
-            a[j, j] += 1e-12
-        dq = np.linalg.solve(a, jac.T @ rhs)
-        for j in range(6):
-            q[j] += dq[j]
+            s = 0.0
+            for r in range(6):
+                s += jac[r, j] * y[r]
+            q[j] += s
 
 
 @nb.njit(cache=True, nogil=True, inline="always")
@@ -131,13 +145,13 @@ def _into_limits(angles, lower, upper, q):
 
 
 @nb.njit(cache=True, nogil=True)
-def _check_branch(cand, lower, upper, pre, tip, joint_types, target, check_tol, out, count, q):
+def _check_branch(cand, lower, upper, pre, tip, joint_types, target, check_tol, out, count, q, work):
     """Check one closed-form branch cand (6,) [rad]: map into the limits (the 2 pi representative
     nearest the middle), FK-check against target, polish when needed (its scratch allocated only
     then: most branches are exact to rounding), drop repeats; append to out (MAX_BRANCHES, 6) or,
     when out has 6 + POSE_COLUMNS columns, append the angles followed by the flange pose FK gave
-    for them (r00, r01, r02, r10, r11, r12, r20, r21, r22, px, py, pz). q (6,): scratch.
-    Returns the new count."""
+    for them (r00, r01, r02, r10, r11, r12, r20, r21, r22, px, py, pz). q (6,), work (POLISH_WORK,):
+    scratch. Returns the new count."""
     if not _into_limits(cand, lower, upper, q):
         return count
     pose = fk_pose_scalars(pre, tip, joint_types, q)
@@ -145,10 +159,7 @@ def _check_branch(cand, lower, upper, pre, tip, joint_types, target, check_tol, 
     if err > 1e-13:
         if err > 1e-3:
             return count
-        point_last = np.empty(3)
-        for r in range(3):
-            point_last[r] = tip[r, 3]
-        _polish(pre, tip, joint_types, q, target, np.empty((6, 6)), np.empty((4, 4)), np.empty((6, 6)), point_last)
+        _polish(pre, tip, joint_types, q, target, work)
         if not _into_limits(q, lower, upper, q):
             return count
         pose = fk_pose_scalars(pre, tip, joint_types, q)
@@ -180,7 +191,7 @@ def _pose_residual(pose, target):
 
 @nb.njit(cache=True, nogil=True, inline="always")
 def _elbow_branches(inner, p23, p34, h2, h3, th, signs, q1, q5, q6, cand, lower, upper, pre, tip, joint_types, target,
-                    check_tol, out, count, q):
+                    check_tol, out, count, q, work):
     """The branches of an arm whose axes 2, 3, 4 are parallel, given q1, q5, q6 [rad], the angle th
     [rad] of R_2 R_3 R_4 about the shared axis and the vector inner (3,) [m] that R_12 (p23 + R_23 p34)
     must equal: q3 by SP3, q2 by SP1, q4 = the rest of th (signs (6,): the axes' directions in the
@@ -191,7 +202,7 @@ def _elbow_branches(inner, p23, p34, h2, h3, th, signs, q1, q5, q6, cand, lower,
         q2 = sp1(add(p23, rotate(h3, q3, p34)), inner, h2)
         q4 = signs[3] * (th - signs[1] * q2 - signs[2] * q3)
         _set6(cand, q1, q2, q3, q4, q5, q6)
-        count = _check_branch(cand, lower, upper, pre, tip, joint_types, target, check_tol, out, count, q)
+        count = _check_branch(cand, lower, upper, pre, tip, joint_types, target, check_tol, out, count, q, work)
     return count
 
 
@@ -203,15 +214,29 @@ def _perp_unit(h):
     return scale(1.0 / norm(v), v)
 
 
+KERNEL_WORK = 12 + POLISH_WORK  # the float64 scratch of decomposed_branches
+
+
 @nb.njit(cache=True, nogil=True)
 def decomposed_ik_kernel(family, H, P, signs, rt0, target, lower, upper, pre, tip, joint_types, check_tol, out):
+    """Every closed-form solution of the world tool pose target (4, 4) [m] for a 6R arm of a family
+    FAMILY_* (decomposed_branches with its scratch allocated here; arguments and result as there)."""
+    return decomposed_branches(family, H, P, signs, rt0, target, lower, upper, pre, tip, joint_types, check_tol, out,
+                               np.empty(KERNEL_WORK))
+
+
+@nb.njit(cache=True, nogil=True, _nrt=False)
+def decomposed_branches(family, H, P, signs, rt0, target, lower, upper, pre, tip, joint_types, check_tol, out, work):
     """Every closed-form solution of the world tool pose target (4, 4) [m] for a 6R arm of a family
     FAMILY_* with geometry H (6, 3), P (7, 3) [m] (see above) and tool rotation at zero rt0 (3, 3).
 
     signs (6,): +-1, joint i's axis relative to the shared direction of its parallel group (1 where
     none). lower, upper (6,) limits [rad]; pre, tip, joint_types: the packed chain for the FK check;
-    check_tol: the largest entry-wise pose residual accepted [m and -]; out (MAX_BRANCHES, 6) [rad].
+    check_tol: the largest entry-wise pose residual accepted [m and -]; out (MAX_BRANCHES, 6) [rad]
+    (or (MAX_BRANCHES, 6 + POSE_COLUMNS), see _check_branch); work (KERNEL_WORK,): scratch.
     Returns the number of branches written (each within the limits, FK-checked, distinct).
+    Compiled without reference counting (no allocation): numba's atomic reference-count updates
+    of the array arguments its inlined helpers bind took a third of the closed form's time.
     """
     h1, h2, h3, h4, h5, h6 = _row(H, 0), _row(H, 1), _row(H, 2), _row(H, 3), _row(H, 4), _row(H, 5)  # joint axes
     p01, p12, p23, p34, p45, p6t = _row(P, 0), _row(P, 1), _row(P, 2), _row(P, 3), _row(P, 4), _row(P, 6)  # offsets
@@ -220,8 +245,9 @@ def decomposed_ik_kernel(family, H, P, signs, rt0, target, lower, upper, pre, ti
     v6 = _r06_times(target, rt0, h6)  # R_06 h6
     vx = _r06_times(target, rt0, x6)  # R_06 x6
     p06 = sub(sub((target[0, 3], target[1, 3], target[2, 3]), p01), _r06_times(target, rt0, p6t))
-    cand = np.empty(6)
-    q = np.empty(6)
+    cand = work[0:6]
+    q = work[6:12]
+    polish = work[12:12 + POLISH_WORK]
     count = 0
     if family == FAMILY_THREE_PARALLEL_TWO_INTERSECTING:
         hs = h2
@@ -238,7 +264,7 @@ def decomposed_ik_kernel(family, H, P, signs, rt0, target, lower, upper, pre, ti
                 q6 = sp1(x6, w, h6)
                 inner = sub(sub(rotate(h1, -q1, p06), p12), rotate(hs, th, p45))
                 count = _elbow_branches(inner, p23, p34, h2, h3, th, signs, q1, q5, q6, cand, lower, upper, pre, tip,
-                                        joint_types, target, check_tol, out, count, q)
+                                        joint_types, target, check_tol, out, count, q, polish)
         return count
     # spherical wrist: p06 = R_01 (p12 + R_12 (p23 + R_23 p34)); each subproblem solved once
     if family == FAMILY_SPHERICAL_TWO_PARALLEL:
@@ -251,7 +277,7 @@ def decomposed_ik_kernel(family, H, P, signs, rt0, target, lower, upper, pre, ti
                 q3 = a3 if i3 == 0 else b3
                 q2 = sp1(add(p23, rotate(h3, q3, p34)), inner, h2)
                 count = _spherical_wrist(q1, q2, q3, h1, h2, h3, h4, h5, h6, v6, vx, x6, cand, lower, upper, pre,
-                                         tip, joint_types, target, check_tol, out, count, q)
+                                         tip, joint_types, target, check_tol, out, count, q, polish)
         return count
     n3, a3, b3 = sp3(p34, scale(-1.0, p23), h3, norm(p06))
     for i3 in range(n3):
@@ -261,7 +287,7 @@ def decomposed_ik_kernel(family, H, P, signs, rt0, target, lower, upper, pre, ti
             q1 = a1 if i12 == 0 else b1
             q2 = a2 if i12 == 0 else b2
             count = _spherical_wrist(q1, q2, q3, h1, h2, h3, h4, h5, h6, v6, vx, x6, cand, lower, upper, pre, tip,
-                                     joint_types, target, check_tol, out, count, q)
+                                     joint_types, target, check_tol, out, count, q, polish)
     return count
 
 
@@ -284,7 +310,7 @@ def _rotate2(k, t, v, w):
 
 @nb.njit(cache=True, nogil=True, inline="always")
 def _spherical_wrist(q1, q2, q3, h1, h2, h3, h4, h5, h6, v6, vx, x6, cand, lower, upper, pre, tip, joint_types, target,
-                     check_tol, out, count, q):
+                     check_tol, out, count, q, work):
     """The wrist joints (q4, q5, q6) of a spherical wrist behind arm joints (q1, q2, q3) [rad]: SP2
     then SP1; each branch checked by _check_branch. Returns the new count."""
     u6, ux = _rotate2(h1, -q1, v6, vx)
@@ -296,7 +322,7 @@ def _spherical_wrist(q1, q2, q3, h1, h2, h3, h4, h5, h6, v6, vx, x6, cand, lower
         q5 = a5 if i45 == 0 else b5
         q6 = sp1(x6, rotate(h5, -q5, rotate(h4, -q4, ux)), h6)
         _set6(cand, q1, q2, q3, q4, q5, q6)
-        count = _check_branch(cand, lower, upper, pre, tip, joint_types, target, check_tol, out, count, q)
+        count = _check_branch(cand, lower, upper, pre, tip, joint_types, target, check_tol, out, count, q, work)
     return count
 
 

@@ -18,7 +18,9 @@ import math
 import numba as nb
 import numpy as np
 
-from .analytic import MAX_BRANCHES, POSE_COLUMNS, decomposed_ik_kernel, nearest_branch
+from .analytic import (FAMILY_SPHERICAL_TWO_INTERSECTING, FAMILY_SPHERICAL_TWO_PARALLEL,
+                       FAMILY_THREE_PARALLEL_TWO_INTERSECTING, KERNEL_WORK, MAX_BRANCHES, POSE_COLUMNS,
+                       decomposed_branches, decomposed_ik_kernel, nearest_branch)
 from .analytic_geo import FAMILY_SPHERICAL, FAMILY_THREE_PARALLEL, geo_ik_kernel
 from .fk import fk_pose_scalars
 from .limits import settle_into
@@ -144,12 +146,23 @@ def _finish_row(cand, row, lower, upper, cont, turn, centre, tool, tip, pre, jt,
 @nb.njit(cache=True, nogil=True, inline="always")
 def _unpack(geom):
     """The arrays packed in geom, as views: (H, P, signs, rt0, lower, upper, continuous, turn, centre,
-    point_tool, tip, pre). Taken once per call or per batch chunk: each view costs an atomic
-    reference-count update, which threads working on one geom would contend for."""
+    point_tool, tip, pre); continuous and turn as 1.0 / 0.0 (a test of a float is its truth: no
+    boolean array allocated). Views cost no reference count in the callers compiled without one."""
     return (geom[_H:_H + 18].reshape((6, 3)), geom[_P:_P + 21].reshape((7, 3)), geom[_SIGNS:_SIGNS + 6],
             geom[_RT0:_RT0 + 9].reshape((3, 3)), geom[_LOWER:_LOWER + N], geom[_UPPER:_UPPER + N],
-            geom[_CONT:_CONT + N] != 0.0, geom[_TURN:_TURN + N] != 0.0, geom[_CENTRE:_CENTRE + N],
+            geom[_CONT:_CONT + N], geom[_TURN:_TURN + N], geom[_CENTRE:_CENTRE + N],
             geom[_TOOL:_TOOL + 3], geom[_TIP:_TIP + 16].reshape((4, 4)), geom[_PRE:_PRE + 16 * N].reshape((N, 4, 4)))
+
+
+# the float64 scratch of one pose (_branches_into, _rows_into): the family kernel's rows, the flange
+# pose, a candidate, the distances of the ordering, the family kernel's own scratch
+_W_SOLS = 0
+_W_T = _W_SOLS + MAX_BRANCHES * (N + POSE_COLUMNS)
+_W_CAND = _W_T + 16
+_W_DIST = _W_CAND + N
+_W_KERNEL = _W_DIST + MAX_BRANCHES
+WORK_SIZE = _W_KERNEL + KERNEL_WORK
+_REVOLUTE = np.zeros(N, dtype=np.int8)  # the joint types (the closed form covers revolute joints only)
 
 
 @nb.njit(cache=True, nogil=True)
@@ -171,30 +184,77 @@ def solve_pose(geom, position, rotation, ref, mode, out):
     for r in range(3):
         if not abs(position[r]) <= lim:
             return BAD_TARGET
-    H, P, signs, rt0, lower, upper, cont, turn, centre, tool, tip, pre = _unpack(geom)
-    return _solve_into(geom, H, P, signs, rt0, lower, upper, cont, turn, centre, tool, tip, pre,
-                       np.zeros(N, dtype=np.int8), position, rotation, ref, mode, out, np.empty((MAX_BRANCHES, N + POSE_COLUMNS)),
-                       np.empty((4, 4)), np.empty(N))
+    work = np.empty(WORK_SIZE)
+    order = np.empty(MAX_BRANCHES, dtype=np.int64)
+    k = _branches(geom, position, rotation, work)
+    if k == 0:
+        return 0
+    return _rows_into(geom, position, rotation, ref, mode, out, k, work, order)
 
 
 @nb.njit(cache=True, nogil=True, inline="always")
-def _solve_into(geom, H, P, signs, rt0, lower, upper, cont, turn, centre, tool, tip, pre, jt, position, rotation, ref,
-                mode, out, sols, T, cand):
-    """solve_pose on the unpacked geometry, with its scratch passed in: jt (6,) int8 zeros (the
-    closed form covers revolute joints only), sols (MAX_BRANCHES, 6), T (4, 4), cand (6,)."""
-    w_rot = geom[_W_ROT]
-    w_posture = geom[_W_POSTURE]
-    w_margin = geom[_W_MARGIN]
-    # the flange pose: the target carries the tool point, the chain ends at the flange
+def _is_flat(family):
+    """True for the families of analytic.decomposed_branches (compiled without reference counting)."""
+    return (family == FAMILY_SPHERICAL_TWO_PARALLEL or family == FAMILY_SPHERICAL_TWO_INTERSECTING
+            or family == FAMILY_THREE_PARALLEL_TWO_INTERSECTING)
+
+
+@nb.njit(cache=True, nogil=True, inline="always")
+def _branches(geom, position, rotation, work):
+    """The family kernel's branches of the target into work's rows (see _branches_into); returns k."""
+    if _is_flat(int(geom[_FAMILY])):
+        return _branches_into(geom, position, rotation, work)
+    return _geo_branches_into(geom, position, rotation, work)
+
+
+@nb.njit(cache=True, nogil=True, inline="always")
+def _flange_into(position, rotation, tool, T):
+    """T (4, 4) = the flange pose of a tool-point target: the target carries the tool point, the chain
+    ends at the flange."""
     for r in range(3):
         for c in range(3):
             T[r, c] = rotation[r, c]
         T[r, 3] = position[r] - (rotation[r, 0] * tool[0] + rotation[r, 1] * tool[1] + rotation[r, 2] * tool[2])
         T[3, r] = 0.0
     T[3, 3] = 1.0
-    k = family_branches(int(geom[_FAMILY]), H, P, signs, rt0, T, lower, upper, pre, tip, jt, geom[_CHECK_TOL], sols)
-    if k == 0:
-        return 0
+
+
+@nb.njit(cache=True, nogil=True, _nrt=False)
+def _branches_into(geom, position, rotation, work):
+    """Every branch (analytic.decomposed_branches) of the target position (3,) [m], rotation (3, 3)
+    of a family it solves, into work[_W_SOLS:] as rows (MAX_BRANCHES, 6 + POSE_COLUMNS) (angles,
+    checked flange pose); work (WORK_SIZE,). Returns the count. No reference counting (no allocation)."""
+    H, P, signs, rt0, lower, upper, cont, turn, centre, tool, tip, pre = _unpack(geom)
+    T = work[_W_T:_W_T + 16].reshape((4, 4))
+    _flange_into(position, rotation, tool, T)
+    sols = work[_W_SOLS:_W_T].reshape((MAX_BRANCHES, N + POSE_COLUMNS))
+    return decomposed_branches(int(geom[_FAMILY]), H, P, signs, rt0, T, lower, upper, pre, tip, _REVOLUTE,
+                               geom[_CHECK_TOL], sols, work[_W_KERNEL:_W_KERNEL + KERNEL_WORK])
+
+
+@nb.njit(cache=True, nogil=True)
+def _geo_branches_into(geom, position, rotation, work):
+    """_branches_into for the families of analytic_geo (which allocate their own scratch)."""
+    H, P, signs, rt0, lower, upper, cont, turn, centre, tool, tip, pre = _unpack(geom)
+    T = work[_W_T:_W_T + 16].reshape((4, 4))
+    _flange_into(position, rotation, tool, T)
+    sols = work[_W_SOLS:_W_T].reshape((MAX_BRANCHES, N + POSE_COLUMNS))
+    return family_branches(int(geom[_FAMILY]), H, P, signs, rt0, T, lower, upper, pre, tip, _REVOLUTE,
+                           geom[_CHECK_TOL], sols)
+
+
+@nb.njit(cache=True, nogil=True, _nrt=False)
+def _rows_into(geom, position, rotation, ref, mode, out, k, work, order):
+    """solve_pose's rows (mode, ref, out as there) from the k >= 1 branches in work (_branches_into):
+    picked or ordered, settled, FK-checked at the tool point. order (MAX_BRANCHES,) int64: scratch.
+    Returns the rows written. No reference counting (no allocation)."""
+    H, P, signs, rt0, lower, upper, cont, turn, centre, tool, tip, pre = _unpack(geom)
+    jt = _REVOLUTE
+    sols = work[_W_SOLS:_W_T].reshape((MAX_BRANCHES, N + POSE_COLUMNS))
+    cand = work[_W_CAND:_W_CAND + N]
+    w_rot = geom[_W_ROT]
+    w_posture = geom[_W_POSTURE]
+    w_margin = geom[_W_MARGIN]
     if mode == 0:
         if ref.shape[0] == N:
             nearest_branch(sols, k, ref, lower, upper, turn, cand)
@@ -221,8 +281,7 @@ def _solve_into(geom, H, P, signs, rt0, lower, upper, cont, turn, centre, tool, 
                         w_margin, position, rotation, sols[i])
         return k
     # copies nearest the reference, then a stable insertion sort by weighted distance
-    dist = np.empty(k)
-    order = np.empty(k, dtype=np.int64)
+    dist = work[_W_DIST:_W_DIST + MAX_BRANCHES]
     two_pi = 2.0 * math.pi
     for i in range(k):
         d2 = 0.0
@@ -254,6 +313,18 @@ def _solve_into(geom, H, P, signs, rt0, lower, upper, cont, turn, centre, tool, 
     return k
 
 
+@nb.njit(cache=True, nogil=True, _nrt=False)
+def _unreached_into(geom, position, rotation, row, work):
+    """row (ROW_WIDTH,) = the middle of the limits, settled and checked against the target (the
+    row solve_many reports for a target without a branch); work (WORK_SIZE,): scratch."""
+    H, P, signs, rt0, lower, upper, cont, turn, centre, tool, tip, pre = _unpack(geom)
+    mid = work[_W_CAND:_W_CAND + N]
+    for j in range(N):
+        mid[j] = 0.5 * (lower[j] + upper[j])
+    _finish_row(mid, row, lower, upper, cont, turn, centre, tool, tip, pre, _REVOLUTE, geom[_W_ROT],
+                geom[_W_POSTURE], geom[_W_MARGIN], position, rotation, mid[:0])
+
+
 CHUNKS = 64  # a batch is cut into this many chunks (fixed, so answers never depend on the thread count)
 
 
@@ -263,26 +334,44 @@ def solve_many(geom, positions, rotations, out, counts, mode):
     mode 0: out (m, 1, ROW_WIDTH), the branch nearest the middle of the limits; mode 1: out (m,
     MAX_BRANCHES, ROW_WIDTH), every branch in branch order. counts (m,) int64: the branches each
     target has; a target without one gets one row, the middle of the limits checked, and count 0.
-    The geometry is unpacked and the scratch allocated once per chunk."""
+    The scratch is allocated once per chunk."""
     m = positions.shape[0]
     chunks = min(m, CHUNKS)
     empty = np.empty(0)
     for c in nb.prange(chunks):
         lo = (np.int64(c) * m) // chunks
         hi = ((np.int64(c) + 1) * m) // chunks
-        H, P, signs, rt0, lower, upper, cont, turn, centre, tool, tip, pre = _unpack(geom)
-        jt = np.zeros(N, dtype=np.int8)
-        sols = np.empty((MAX_BRANCHES, N + POSE_COLUMNS))
-        T = np.empty((4, 4))
-        cand = np.empty(N)
-        mid = np.empty(N)
-        for j in range(N):
-            mid[j] = 0.5 * (lower[j] + upper[j])
+        work = np.empty(WORK_SIZE)
+        order = np.empty(MAX_BRANCHES, dtype=np.int64)
         for k in range(lo, hi):
-            rows = out[k]
-            got = _solve_into(geom, H, P, signs, rt0, lower, upper, cont, turn, centre, tool, tip, pre, jt,
-                              positions[k], rotations[k], empty, mode, rows, sols, T, cand)
+            got = _branches(geom, positions[k], rotations[k], work)
             if got == 0:
-                _finish_row(mid, rows[0], lower, upper, cont, turn, centre, tool, tip, pre, jt, geom[_W_ROT],
-                            geom[_W_POSTURE], geom[_W_MARGIN], positions[k], rotations[k], mid[:0])
+                _unreached_into(geom, positions[k], rotations[k], out[k, 0], work)
+            else:
+                got = _rows_into(geom, positions[k], rotations[k], empty, mode, out[k], got, work, order)
             counts[k] = got
+
+
+@nb.njit(cache=True, parallel=True)
+def gather_branches(buf, counts, starts, q, pos_err, rot_err, fun, copies, row, branch):
+    """solve_many's mode-1 table buf (m, MAX_BRANCHES, ROW_WIDTH) in long format: target i's
+    max(counts[i], 1) rows go to entries starts[i], starts[i] + 1, ... (starts (m,) int64, the
+    prefix sum): q (K, 6) [rad], pos_err (K,) [m], rot_err (K,) [rad], fun (K,), copies (K,) int64,
+    row (K,) int64 (the target), branch (K,) int64 (the branch's index in the target's list)."""
+    m = counts.shape[0]
+    chunks = min(m, CHUNKS)
+    for c in nb.prange(chunks):
+        lo = (np.int64(c) * m) // chunks
+        hi = ((np.int64(c) + 1) * m) // chunks
+        for i in range(lo, hi):
+            s = starts[i]
+            for b in range(max(counts[i], 1)):
+                o = s + b
+                for j in range(N):
+                    q[o, j] = buf[i, b, j]
+                pos_err[o] = buf[i, b, COL_POS]
+                rot_err[o] = buf[i, b, COL_ROT]
+                fun[o] = buf[i, b, COL_FUN]
+                copies[o] = np.int64(buf[i, b, COL_COPIES])
+                row[o] = i
+                branch[o] = b

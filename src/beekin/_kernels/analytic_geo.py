@@ -17,7 +17,7 @@ import math
 import numba as nb
 import numpy as np
 
-from .analytic import _check_branch, _elbow_branches, _matvec, _perp_unit, _row, _set6, _spherical_wrist
+from .analytic import POLISH_WORK, _check_branch, _elbow_branches, _matvec, _perp_unit, _row, _set6, _spherical_wrist
 from .newton import newton_pose
 from .subproblems import add, dot, rotate, scale, sp1, sp5, sp6, sub
 
@@ -50,6 +50,7 @@ def geo_ik_kernel(family, H, P, signs, rt0, target, lower, upper, pre, tip, join
     x6, v6, vx, p06 = _wrist_target(rt0, target, h6, p01, _row(P, 6))
     cand = np.empty(6)
     q = np.empty(6)
+    polish = np.empty(POLISH_WORK)
     count = 0
     mh1 = scale(-1.0, h1)
     if family == FAMILY_THREE_PARALLEL:
@@ -67,13 +68,13 @@ def geo_ik_kernel(family, H, P, signs, rt0, target, lower, upper, pre, tip, join
             q6 = sp1(x6, w, h6)
             inner = sub(sub(rotate(h1, -q1, p06), p12), rotate(hs, th, add(p45, rotate(h5, q5, p56))))
             count = _elbow_branches(inner, p23, p34, h2, h3, th, signs, q1, q5, q6, cand, lower, upper, pre, tip,
-                                    joint_types, target, check_tol, out, count, q)
+                                    joint_types, target, check_tol, out, count, q, polish)
         return count
     # spherical wrist: p06 = R_01 (p12 + R_12 (p23 + R_23 p34))  <=>  -p12 + rot(-h1, q1) p06 = R_12 (p23 + R_23 p34)
     n, t1s, t2s, t3s, _ = sp5(scale(-1.0, p12), p06, p23, p34, mh1, h2, h3)
     for i in range(max(n, 0)):
         count = _spherical_wrist(t1s[i], t2s[i], t3s[i], h1, h2, h3, h4, h5, h6, v6, vx, x6, cand, lower, upper, pre,
-                                 tip, joint_types, target, check_tol, out, count, q)
+                                 tip, joint_types, target, check_tol, out, count, q, polish)
     return count
 
 
@@ -133,7 +134,7 @@ def _finish(q1, q2, q3, q4, g, newton, lower, upper, pre, tip, joint_types, targ
     """(q5, q6) by SP1 from (q1..q4), optionally Newton steps on the whole chain (a start beside a
     fold of SP5), then the FK check and append of _accept. Returns the count."""
     h1, h4, h2, h3, h5, h6, v6, vx, x6 = g[12], g[8], g[6], g[7], g[9], g[10], g[11], g[13], g[14]
-    cand, q, axes, pose, jac, point_last = ws
+    cand, q, axes, pose, jac, point_last, polish = ws
     if count >= out.shape[0]:
         return count
     u = rotate(h4, -q4, rotate(h3, -q3, rotate(h2, -q2, rotate(h1, -q1, v6))))
@@ -145,7 +146,7 @@ def _finish(q1, q2, q3, q4, g, newton, lower, upper, pre, tip, joint_types, targ
         lo = np.full(6, -1e300)
         hi = np.full(6, 1e300)
         newton_pose(pre, tip, joint_types, point_last, cand, target, lo, hi, 30)
-    return _check_branch(cand, lower, upper, pre, tip, joint_types, target, check_tol, out, count, q)
+    return _check_branch(cand, lower, upper, pre, tip, joint_types, target, check_tol, out, count, q, polish)
 
 
 @nb.njit(cache=True, nogil=True)
@@ -330,7 +331,8 @@ def search_ik_kernel(H, P, rt0, target, lower, upper, pre, tip, joint_types, che
     point_last = np.empty(3)
     for r in range(3):
         point_last[r] = tip[r, 3]
-    ws = (np.empty(6), np.empty(6), np.empty((6, 6)), np.empty((4, 4)), np.empty((6, 6)), point_last)
+    ws = (np.empty(6), np.empty(6), np.empty((6, 6)), np.empty((4, 4)), np.empty((6, 6)), point_last,
+          np.empty(POLISH_WORK))
     scratch = (np.empty(4), np.empty(4), np.empty(4), np.empty(4))
     F1 = np.empty((FOLD_SUBSTEPS + 1, 4))
     F2 = np.empty((FOLD_SUBSTEPS + 1, 4))

@@ -20,7 +20,7 @@ import numpy as np
 from .._kernels.analytic import MAX_BRANCHES, nearest_branch, settle_branches
 from .._kernels.analytic_geo import FAMILY_TWO_INTERSECTING_SEARCH, MAX_SEARCH_BRANCHES, search_ik_kernel
 from .._kernels.analytic_batch import (COL_COPIES, COL_FUN, COL_POS, COL_ROT, ROW_WIDTH, family_branches,
-                                       pack_geometry, solve_many, solve_pose)
+                                       gather_branches, pack_geometry, solve_many, solve_pose)
 from .._kernels.record import ENDED_BUDGET
 from .._validate import MAX_POSITION
 from ..exceptions import InvalidInputError
@@ -392,10 +392,13 @@ class Analytic(Solver):
         counts = np.empty(m, dtype=np.int64)
         solve_many(geom, np.ascontiguousarray(positions, dtype=np.float64),
                    np.ascontiguousarray(rotations, dtype=np.float64), buf, counts, 1)
-        kept = np.arange(MAX_BRANCHES)[None, :] < np.maximum(counts, 1)[:, None]
-        flat = buf[kept]
-        row = np.repeat(np.arange(m), np.maximum(counts, 1))
-        branch = np.nonzero(kept)[1]
-        found = np.repeat(counts > 0, np.maximum(counts, 1))
-        return (row, branch, flat[:, :6], flat[:, COL_POS], flat[:, COL_ROT], flat[:, COL_FUN],
-                flat[:, COL_COPIES].astype(np.int64), found)
+        per = np.maximum(counts, 1)
+        ends = np.cumsum(per)
+        total = int(ends[-1]) if m else 0
+        q = np.empty((total, 6))
+        pe, re, fun = np.empty(total), np.empty(total), np.empty(total)
+        copies, row, branch = (np.empty(total, dtype=np.int64) for _ in range(3))
+        if m:
+            gather_branches(buf, counts, ends - per, q, pe, re, fun, copies, row, branch)
+        found = np.repeat(counts > 0, per)
+        return row, branch, q, pe, re, fun, copies, found
