@@ -389,7 +389,7 @@ def analytic_solve(robot, position, orientation, x0, seed, tol, rot_tol, orienta
     if done is None:
         return None
     entry, rows, k, elapsed = done
-    return result_of_row(rows[0], k, elapsed, entry[2], tol, rot_tol)
+    return result_of_row(rows, k, elapsed, entry[2], tol, rot_tol)
 
 
 def analytic_solve_all(robot, position, orientation, x0, seed, max_solutions, tol, rot_tol, orientation_weight,

@@ -146,60 +146,109 @@ def _miss(pe: float, re, tol: float, rot_tol) -> str:
             else f"orientation error {re:.3g} rad exceeds rot_tol {rot_tol:g} rad")
 
 
-def _solve_fields(row: np.ndarray, count: int, elapsed: float, robot_name: str, tol: float, rot_tol: float) -> dict:
-    """Every IKResult field of beekin.solve's answer from the entry kernel's row (ROW_WIDTH,) (mode 0)
-    of a pose with `count` >= 1 branches, as Solver._result gives them (status, message, fields)."""
-    pe, re, f = row[COL_POS:COL_FUN + 1].tolist()
-    ok = pe <= tol and re <= rot_tol
-    return {
-        "q": row[:6].copy(), "fun": f, "position_error": pe, "orientation_error": re, "success": ok,
-        "status": Status.CONVERGED if ok else Status.MAX_ITERATIONS,
-        "message": _REACHED if ok else f"budget exhausted after 1 cycles: {_miss(pe, re, tol, rot_tol)}",
-        "nfev": count, "nit": 1, "time_s": elapsed, "solver": "analytic", "params": {}, "history": np.array([f]),
-        "robot": robot_name, "tol": tol, "rot_tol": rot_tol, "min_clearance": None, "collision_free": None,
-        "closest_pair": None}
+# The fields of a fast-path result, each computed from its kernel row when first read. A result's
+# source, "_make" in its __dict__: (rows (k, ROW_WIDTH), i, nfev, time_s [s], robot name, tol,
+# rot_tol, solve_all, shared) (solve_all: True for a solve_all entry, False for beekin.solve's
+# answer, whose message differs; shared: a list [errors, angles] the entries of one call share:
+# the rows' (position error, orientation error, objective) as floats and a copy of their angles,
+# each taken on the first read that needs it).
+def _errors(src):
+    shared = src[8]
+    if shared[0] is None:
+        shared[0] = src[0][:, COL_POS:COL_FUN + 1].tolist()
+    return shared[0][src[1]]
 
 
-def _branch_fields(rows: np.ndarray, i: int, elapsed: float, robot_name: str, tol: float, rot_tol: float) -> dict:
-    """Every IKResult field of one solve_all entry from row i of the entry kernel's rows (k,
-    ROW_WIDTH) (mode 1); elapsed [s]: its share of the call's time."""
-    row = rows[i]
-    pe, re, f = row[COL_POS:COL_FUN + 1].tolist()
-    ok = pe <= tol and re <= rot_tol
-    return {
-        "q": row[:6].copy(), "fun": f, "position_error": pe, "orientation_error": re, "success": ok,
-        "status": Status.CONVERGED if ok else Status.MAX_ITERATIONS,
-        "message": _REACHED if ok else ("closed-form branch misses the tolerance: position error "
-                                        f"{pe:.3g} m, orientation error {re:.3g} rad"),
-        "nfev": 1, "nit": 1, "time_s": elapsed, "solver": "analytic", "params": {}, "history": np.array([f]),
-        "robot": robot_name, "tol": tol, "rot_tol": rot_tol, "min_clearance": None, "collision_free": None,
-        "closest_pair": None}
+def _q(src):
+    shared = src[8]
+    if shared[1] is None:
+        shared[1] = src[0][:, :6].copy()
+    return shared[1][src[1]]
+
+
+def _pe(src):
+    return _errors(src)[0]
+
+
+def _re(src):
+    return _errors(src)[1]
+
+
+def _fun(src):
+    return _errors(src)[2]
+
+
+def _ok(src):
+    pe, re, _ = _errors(src)
+    return pe <= src[5] and re <= src[6]
+
+
+def _message(src):
+    if _ok(src):
+        return _REACHED
+    pe, re, _ = _errors(src)
+    if src[7]:
+        return f"closed-form branch misses the tolerance: position error {pe:.3g} m, orientation error {re:.3g} rad"
+    return f"budget exhausted after 1 cycles: {_miss(pe, re, src[5], src[6])}"
+
+
+_FIELDS = {
+    "q": _q,
+    "fun": _fun,
+    "position_error": _pe,
+    "orientation_error": _re,
+    "success": _ok,
+    "status": lambda src: Status.CONVERGED if _ok(src) else Status.MAX_ITERATIONS,
+    "message": _message,
+    "nfev": lambda src: src[2],
+    "nit": lambda src: 1,
+    "time_s": lambda src: src[3],
+    "solver": lambda src: "analytic",
+    "params": lambda src: {},
+    "history": lambda src: np.array([_fun(src)]),
+    "robot": lambda src: src[4],
+    "tol": lambda src: src[5],
+    "rot_tol": lambda src: src[6],
+    "min_clearance": lambda src: None,
+    "collision_free": lambda src: None,
+    "closest_pair": lambda src: None,
+}
+
+
+_CORE = frozenset(("q", "fun", "position_error", "orientation_error", "success", "status"))
 
 
 class _Deferred:
-    """A field of _RowResult: read first, it builds every field of its instance from the kernel row
-    (into the instance's __dict__, which every later read finds first: a non-data descriptor)."""
+    """A field of _RowResult: computed from the kernel row when first read and kept in the
+    instance's __dict__, which every later read finds first (a non-data descriptor)."""
 
-    __slots__ = ("name",)
+    __slots__ = ("name", "make")
 
     def __init__(self, name: str):
         self.name = name
+        self.make = _FIELDS[name]
 
     def __get__(self, obj, owner=None):
         if obj is None:  # on the class: the dataclass default, as IKResult's
             return getattr(IKResult, self.name)
         d = obj.__dict__
-        if self.name not in d:
-            _fill(obj)
-        return d[self.name]
+        src = d.get("_make")
+        if src is None:
+            raise AttributeError(self.name)
+        if self.name in _CORE:  # the fields most callers read, set together (one call, not one per field)
+            pe, re, f = _errors(src)
+            ok = pe <= src[5] and re <= src[6]
+            for name, value in (("q", _q(src)), ("fun", f), ("position_error", pe), ("orientation_error", re),
+                                ("success", ok), ("status", Status.CONVERGED if ok else Status.MAX_ITERATIONS)):
+                d.setdefault(name, value)  # (two threads reading at once keep one value)
+            return d[self.name]
+        return d.setdefault(self.name, self.make(src))
 
 
 def _fill(obj) -> None:
-    d = obj.__dict__
-    make = d.get("_make")
-    if make is not None:  # (two threads may both fill: the values are the same)
-        d.update(make[0](*make[1:]))
-        d.pop("_make", None)
+    """Every field of a _RowResult computed (for printing, copying, pickling)."""
+    for name in IKResult.__dataclass_fields__:
+        getattr(obj, name)
 
 
 def _rebuilt(fields: dict) -> IKResult:
@@ -207,7 +256,7 @@ def _rebuilt(fields: dict) -> IKResult:
 
 
 class _RowResult(IKResult):
-    """An IKResult of the closed form's fast path whose fields are built from its kernel row when
+    """An IKResult of the closed form's fast path whose fields are computed from its kernel row when
     first read (building 19 fields per branch in Python cost more than the closed form itself; most
     callers read a few fields of a few entries). Every value is the kernel's: the row's settled
     angles and their FK-checked errors. It reads, prints, copies and pickles as an IKResult (a
@@ -219,7 +268,7 @@ class _RowResult(IKResult):
 
     def __reduce_ex__(self, protocol):
         _fill(self)
-        return _rebuilt, (dict(self.__dict__),)
+        return _rebuilt, ({k: v for k, v in self.__dict__.items() if k != "_make"},)
 
 
 for _field in IKResult.__dataclass_fields__:
@@ -227,29 +276,27 @@ for _field in IKResult.__dataclass_fields__:
 del _field
 
 
-def _row_result(make: tuple) -> IKResult:
+def result_of_row(rows: np.ndarray, count: int, elapsed: float, robot_name: str, tol: float, rot_tol: float) -> IKResult:
+    """The IKResult of beekin.solve from the entry kernel's rows (ROWS_SHAPE) (mode 0: the answer in
+    row 0) of a pose with `count` >= 1 branches, as Solver._result gives it (status, message,
+    fields), each field computed on first read (rows is kept: the caller hands over rows no one else
+    writes)."""
     r = object.__new__(_RowResult)
-    r.__dict__["_make"] = make  # (the instance's own dict, created here: no frozen __setattr__ involved)
+    r.__dict__["_make"] = (rows[:1], 0, count, elapsed, robot_name, tol, rot_tol, False, [None, None])
     return r
-
-
-def result_of_row(row: np.ndarray, count: int, elapsed: float, robot_name: str, tol: float, rot_tol: float) -> IKResult:
-    """The IKResult of beekin.solve from the entry kernel's row (ROW_WIDTH,) (mode 0) of a pose with
-    `count` >= 1 branches, as Solver._result gives it (status, message, fields), its fields built
-    on first read (row is kept: the caller hands over a row no one else writes)."""
-    return _row_result((_solve_fields, row, count, elapsed, robot_name, tol, rot_tol))
 
 
 def results_of_rows(rows: np.ndarray, elapsed: float, robot_name: str, tol: float, rot_tol: float) -> list[IKResult]:
     """IKResults of solve_all from the entry kernel's rows (k, ROW_WIDTH) (mode 1): one per branch,
-    the elapsed time [s] shared out; nothing re-solved or re-checked; each result's fields built on
-    first read (rows is kept: the caller hands over rows no one else writes)."""
+    the elapsed time [s] shared out; nothing re-solved or re-checked; each field computed on first
+    read (rows is kept: the caller hands over rows no one else writes)."""
     per = elapsed / len(rows)
+    shared = [None, None]
     new = object.__new__
     out = []
     for i in range(len(rows)):
         r = new(_RowResult)
-        r.__dict__["_make"] = (_branch_fields, rows, i, per, robot_name, tol, rot_tol)
+        r.__dict__["_make"] = (rows, i, 1, per, robot_name, tol, rot_tol, True, shared)
         out.append(r)
     return out
 
