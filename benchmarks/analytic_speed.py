@@ -11,7 +11,8 @@ Rows "sp5-arm" and "sp6-arm" are two fixed arms of the families solved with subp
 (EAIK solves both with its own SP5 / SP6).
 
 Then the batch closed form: beekin.solve_batch(..., solver="analytic") and beekin.solve_all_batch
-on `--batch` poses with `--workers` threads, poses per second (best of `--rounds`).
+on `--batch` poses with `--workers` threads (the target's figure) and with 1 thread, poses per
+second (best of `--rounds`).
 
 Every target of the closed-form work is printed as met or missed:
 
@@ -211,12 +212,14 @@ def main() -> None:
             (robot.name, "kernel <= EAIK (us)", r["kernel"][0], r["kernel"][0] <= r["eaik"][0]),
         ]
     if args.batch:
-        print(f"\nbatch: {args.batch} poses, {args.workers} threads, best of {args.rounds} (poses per second)")
+        print(f"\nbatch: {args.batch} poses, best of {args.rounds} (poses per second); 1 thread beside "
+              f"{args.workers} (the target's), for the scaling")
         for name in args.robots[:2]:
             robot = robot_by_name(name)
-            one, every, entries = batch(robot, args.batch, args.workers, args.rounds, args.seed)
-            print(f"{robot.name[:16]:16s} solve_batch {one:12,.0f}/s   solve_all_batch {every:12,.0f}/s "
-                  f"({entries / args.batch:.2f} solutions per pose)")
+            for workers in sorted({1, args.workers}):
+                one, every, entries = batch(robot, args.batch, workers, args.rounds, args.seed)
+                print(f"{robot.name[:16]:16s} {workers} thread(s)  solve_batch {one:12,.0f}/s   solve_all_batch "
+                      f"{every:12,.0f}/s ({entries / args.batch:.2f} solutions per pose)")
             verdicts += [(robot.name, f"solve_batch >= {TARGETS['batch_per_s']:,.0f}/s", one,
                           one >= TARGETS["batch_per_s"]),
                          (robot.name, f"solve_all_batch >= {TARGETS['batch_per_s']:,.0f}/s", every,
