@@ -161,7 +161,8 @@ def test_numeric_solve_all_finds_the_branches_of_a_ground_truth():
         assert np.all(d[~np.eye(len(ours), dtype=bool)] > 1e-3)  # one entry per branch
 
 
-def test_fast_path_results_read_print_copy_and_pickle_as_the_general_routes():
+@pytest.mark.parametrize("tol", [1e-6, 1e-30])  # 1e-30: every branch misses (its message, status)
+def test_fast_path_results_read_print_copy_and_pickle_as_the_general_routes(tol):
     import copy
     import dataclasses
     import pickle
@@ -169,8 +170,10 @@ def test_fast_path_results_read_print_copy_and_pickle_as_the_general_routes():
     robot = beekin.load_robot("ur5")
     T = beekin.fk(robot, np.array([0.3, -1.1, 1.4, -0.6, 0.9, 0.2]))
     p, R = T[:3, 3].copy(), T[:3, :3].copy()
-    fast = solve_all(robot, p, orientation=R, solver="analytic")
-    general = solve_all(robot, p, orientation=R, solver="analytic", tool=np.zeros(3))  # no fast path
+    fast = solve_all(robot, p, orientation=R, solver="analytic", tol=tol)
+    general = solve_all(robot, p, orientation=R, solver="analytic", tol=tol, tool=np.zeros(3))  # no fast path
+    assert fast[0].message == general[0].message  # read first, before any other field
+    assert [r.success for r in fast] == [r.success for r in general] and fast[0].success == (tol > 1e-20)
     assert vars(fast).keys() == vars(general).keys() and fast.branch == general.branch
     for a, b in zip(fast, general):
         assert isinstance(a, beekin.IKResult)
@@ -190,7 +193,9 @@ def test_fast_path_results_read_print_copy_and_pickle_as_the_general_routes():
             assert (c.success, c.message, c.fun) == (a.success, a.message, a.fun)
         with pytest.raises(dataclasses.FrozenInstanceError):
             a.q = np.zeros(6)
-    one = beekin.solve(robot, p, orientation=R, solver="analytic")
+    one = beekin.solve(robot, p, orientation=R, solver="analytic", tol=tol)
+    ref = beekin.solve(robot, p, orientation=R, solver="analytic", tol=tol, tool=np.zeros(3))
+    assert (one.status, one.message, one.success) == (ref.status, ref.message, ref.success)
     assert one.robot == "ur5" and one.min_clearance is None and one.params == {} and one.history.shape == (1,)
     assert pickle.loads(pickle.dumps(one)).to_dict() == one.to_dict()
 
