@@ -20,7 +20,7 @@ import numpy as np
 from .._kernels.analytic import MAX_BRANCHES, nearest_branch, settle_branches
 from .._kernels.analytic_geo import FAMILY_TWO_INTERSECTING_SEARCH, MAX_SEARCH_BRANCHES, search_ik_kernel
 from .._kernels.analytic_batch import (COL_COPIES, COL_FUN, COL_POS, COL_ROT, ROW_WIDTH, family_branches,
-                                       pack_geometry, solve_many, solve_pose)
+                                       gather_branches, pack_geometry, solve_many, solve_pose)
 from .._kernels.record import ENDED_BUDGET
 from .._validate import MAX_POSITION
 from ..exceptions import InvalidInputError
@@ -146,52 +146,158 @@ def _miss(pe: float, re, tol: float, rot_tol) -> str:
             else f"orientation error {re:.3g} rad exceeds rot_tol {rot_tol:g} rad")
 
 
-def result_of_row(row: np.ndarray, count: int, elapsed: float, robot_name: str, tol: float, rot_tol: float) -> IKResult:
-    """The IKResult of beekin.solve from the entry kernel's row (ROW_WIDTH,) (mode 0) of a pose with
-    `count` >= 1 branches, as Solver._result gives it (status, message, fields)."""
-    q = row[:6].copy()
-    pe, re, f = row[COL_POS:COL_FUN + 1].tolist()
-    ok = pe <= tol and re <= rot_tol
-    return IKResult._from_fields({
-        "q": q, "fun": f, "position_error": pe, "orientation_error": re, "success": ok,
-        "status": Status.CONVERGED if ok else Status.MAX_ITERATIONS,
-        "message": _REACHED if ok else f"budget exhausted after 1 cycles: {_miss(pe, re, tol, rot_tol)}",
-        "nfev": count, "nit": 1, "time_s": elapsed, "solver": "analytic", "params": {}, "history": np.array([f]),
-        "robot": robot_name, "tol": tol, "rot_tol": rot_tol, "min_clearance": None, "collision_free": None,
-        "closest_pair": None})
+# The fields of a fast-path result, each computed from its kernel row when first read. A result's
+# source, "_make" in its __dict__: (rows (k, ROW_WIDTH), i, nfev, time_s [s], robot name, tol,
+# rot_tol, solve_all, shared) (solve_all: True for a solve_all entry, False for beekin.solve's
+# answer, whose message differs; shared: a list [errors, angles] the entries of one call share:
+# the rows' (position error, orientation error, objective) as floats and a copy of their angles,
+# each taken on the first read that needs it).
+def _errors(src):
+    shared = src[8]
+    if shared[0] is None:
+        shared[0] = src[0][:, COL_POS:COL_FUN + 1].tolist()
+    return shared[0][src[1]]
+
+
+def _q(src):
+    shared = src[8]
+    if shared[1] is None:
+        shared[1] = src[0][:, :6].copy()
+    return shared[1][src[1]]
+
+
+def _pe(src):
+    return _errors(src)[0]
+
+
+def _re(src):
+    return _errors(src)[1]
+
+
+def _fun(src):
+    return _errors(src)[2]
+
+
+def _ok(src):
+    pe, re, _ = _errors(src)
+    return pe <= src[5] and re <= src[6]
+
+
+def _message(src):
+    if _ok(src):
+        return _REACHED
+    pe, re, _ = _errors(src)
+    if src[7]:
+        return f"closed-form branch misses the tolerance: position error {pe:.3g} m, orientation error {re:.3g} rad"
+    return f"budget exhausted after 1 cycles: {_miss(pe, re, src[5], src[6])}"
+
+
+_FIELDS = {
+    "q": _q,
+    "fun": _fun,
+    "position_error": _pe,
+    "orientation_error": _re,
+    "success": _ok,
+    "status": lambda src: Status.CONVERGED if _ok(src) else Status.MAX_ITERATIONS,
+    "message": _message,
+    "nfev": lambda src: src[2],
+    "nit": lambda src: 1,
+    "time_s": lambda src: src[3],
+    "solver": lambda src: "analytic",
+    "params": lambda src: {},
+    "history": lambda src: np.array([_fun(src)]),
+    "robot": lambda src: src[4],
+    "tol": lambda src: src[5],
+    "rot_tol": lambda src: src[6],
+    "min_clearance": lambda src: None,
+    "collision_free": lambda src: None,
+    "closest_pair": lambda src: None,
+}
+
+
+_CORE = frozenset(("q", "fun", "position_error", "orientation_error", "success", "status"))
+
+
+class _Deferred:
+    """A field of _RowResult: computed from the kernel row when first read and kept in the
+    instance's __dict__, which every later read finds first (a non-data descriptor)."""
+
+    __slots__ = ("name", "make")
+
+    def __init__(self, name: str):
+        self.name = name
+        self.make = _FIELDS[name]
+
+    def __get__(self, obj, owner=None):
+        if obj is None:  # on the class: the dataclass default, as IKResult's
+            return getattr(IKResult, self.name)
+        d = obj.__dict__
+        src = d.get("_make")
+        if src is None:
+            raise AttributeError(self.name)
+        if self.name in _CORE:  # the fields most callers read, set together (one call, not one per field)
+            pe, re, f = _errors(src)
+            ok = pe <= src[5] and re <= src[6]
+            for name, value in (("q", _q(src)), ("fun", f), ("position_error", pe), ("orientation_error", re),
+                                ("success", ok), ("status", Status.CONVERGED if ok else Status.MAX_ITERATIONS)):
+                d.setdefault(name, value)  # (two threads reading at once keep one value)
+            return d[self.name]
+        return d.setdefault(self.name, self.make(src))
+
+
+def _fill(obj) -> None:
+    """Every field of a _RowResult computed (for printing, copying, pickling)."""
+    for name in IKResult.__dataclass_fields__:
+        getattr(obj, name)
+
+
+def _rebuilt(fields: dict) -> IKResult:
+    return IKResult._from_fields(fields)
+
+
+class _RowResult(IKResult):
+    """An IKResult of the closed form's fast path whose fields are computed from its kernel row when
+    first read (building 19 fields per branch in Python cost more than the closed form itself; most
+    callers read a few fields of a few entries). Every value is the kernel's: the row's settled
+    angles and their FK-checked errors. It reads, prints, copies and pickles as an IKResult (a
+    copy or a pickle is a plain IKResult)."""
+
+    def __repr__(self) -> str:
+        _fill(self)
+        return IKResult.__repr__(self).replace(type(self).__qualname__, "IKResult", 1)
+
+    def __reduce_ex__(self, protocol):
+        _fill(self)
+        return _rebuilt, ({k: v for k, v in self.__dict__.items() if k != "_make"},)
+
+
+for _field in IKResult.__dataclass_fields__:
+    setattr(_RowResult, _field, _Deferred(_field))
+del _field
+
+
+def result_of_row(rows: np.ndarray, count: int, elapsed: float, robot_name: str, tol: float, rot_tol: float) -> IKResult:
+    """The IKResult of beekin.solve from the entry kernel's rows (ROWS_SHAPE) (mode 0: the answer in
+    row 0) of a pose with `count` >= 1 branches, as Solver._result gives it (status, message,
+    fields), each field computed on first read (rows is kept: the caller hands over rows no one else
+    writes)."""
+    r = object.__new__(_RowResult)
+    r.__dict__["_make"] = (rows[:1], 0, count, elapsed, robot_name, tol, rot_tol, False, [None, None])
+    return r
 
 
 def results_of_rows(rows: np.ndarray, elapsed: float, robot_name: str, tol: float, rot_tol: float) -> list[IKResult]:
     """IKResults of solve_all from the entry kernel's rows (k, ROW_WIDTH) (mode 1): one per branch,
-    the elapsed time [s] shared out; nothing re-solved or re-checked. (Each result's dict is a copy
-    of one shared template with its own fields set: half the cost of a 19-key literal per branch.)"""
-    k = len(rows)
-    q = rows[:, :6].copy()
-    hist = rows[:, COL_FUN:COL_FUN + 1].copy()
-    base = {"q": None, "fun": 0.0, "position_error": 0.0, "orientation_error": 0.0, "success": True,
-            "status": Status.CONVERGED, "message": _REACHED, "nfev": 1, "nit": 1, "time_s": elapsed / k,
-            "solver": "analytic", "params": None, "history": None, "robot": robot_name, "tol": tol,
-            "rot_tol": rot_tol, "min_clearance": None, "collision_free": None, "closest_pair": None}
-    out = []
-    append = out.append
+    the elapsed time [s] shared out; nothing re-solved or re-checked; each field computed on first
+    read (rows is kept: the caller hands over rows no one else writes)."""
+    per = elapsed / len(rows)
+    shared = [None, None]
     new = object.__new__
-    set_dict = object.__setattr__
-    for qi, hi, (pe, re, f) in zip(q, hist, rows[:, COL_POS:COL_FUN + 1].tolist()):
-        d = base.copy()
-        d["q"] = qi
-        d["fun"] = f
-        d["position_error"] = pe
-        d["orientation_error"] = re
-        d["history"] = hi
-        d["params"] = {}
-        if not (pe <= tol and re <= rot_tol):
-            d["success"] = False
-            d["status"] = Status.MAX_ITERATIONS
-            d["message"] = ("closed-form branch misses the tolerance: position error "
-                            f"{pe:.3g} m, orientation error {re:.3g} rad")
-        r = new(IKResult)
-        set_dict(r, "__dict__", d)
-        append(r)
+    out = []
+    for i in range(len(rows)):
+        r = new(_RowResult)
+        r.__dict__["_make"] = (rows, i, 1, per, robot_name, tol, rot_tol, True, shared)
+        out.append(r)
     return out
 
 
@@ -333,10 +439,13 @@ class Analytic(Solver):
         counts = np.empty(m, dtype=np.int64)
         solve_many(geom, np.ascontiguousarray(positions, dtype=np.float64),
                    np.ascontiguousarray(rotations, dtype=np.float64), buf, counts, 1)
-        kept = np.arange(MAX_BRANCHES)[None, :] < np.maximum(counts, 1)[:, None]
-        flat = buf[kept]
-        row = np.repeat(np.arange(m), np.maximum(counts, 1))
-        branch = np.nonzero(kept)[1]
-        found = np.repeat(counts > 0, np.maximum(counts, 1))
-        return (row, branch, flat[:, :6], flat[:, COL_POS], flat[:, COL_ROT], flat[:, COL_FUN],
-                flat[:, COL_COPIES].astype(np.int64), found)
+        per = np.maximum(counts, 1)
+        ends = np.cumsum(per)
+        total = int(ends[-1]) if m else 0
+        q = np.empty((total, 6))
+        pe, re, fun = np.empty(total), np.empty(total), np.empty(total)
+        copies, row, branch = (np.empty(total, dtype=np.int64) for _ in range(3))
+        if m:
+            gather_branches(buf, counts, ends - per, q, pe, re, fun, copies, row, branch)
+        found = np.repeat(counts > 0, per)
+        return row, branch, q, pe, re, fun, copies, found
