@@ -16,7 +16,9 @@ Scenarios (margin 1 cm, self-collision on):
 Targets are full poses (--pose full, the default; TRAC-IK solves full poses only) or tool positions
 (--pose position) of random collision-free configurations in the scenario's region, kept only where
 the nearest unconstrained solution collides: beekin.solve without the scene (its descents start near
-the middle of the limits) returns a colliding answer. A solution is counted when it is within tol
+the middle of the limits) returns a colliding answer. Configurations are drawn uniformly, in blocks,
+up to --max-draws per scenario; the run says how many were drawn and how many targets it found (a
+scenario may give fewer than --targets: its figures are then over the targets found). A solution is counted when it is within tol
 (and rot_tol) by beekin's FK and every checked pair clears the margin. Each peer restarts from fresh
 uniform random configurations until it has one, up to --cap-ms per target; beekin.solve is called
 once per target (the hybrid's own restarts and colony). Reported per method: the share solved within
@@ -180,20 +182,33 @@ def run_scenario(name, args, rng):
     def target_of(pose):
         return dict(pose=pose) if full else dict(position=pose[:3, 3])
 
-    # targets whose nearest unconstrained solution collides
+    # targets whose nearest unconstrained solution collides: uniform configurations (drawn in
+    # blocks, FK and clearance in one compiled call a block) whose tool lies in the region and
+    # which are collision-free themselves, kept when beekin.solve without the scene answers in collision
     poses = []
-    tries = 0
-    while len(poses) < args.targets and tries < 5000 * args.targets:
-        tries += 1
-        q = robot.lower + rng.random(robot.dof) * span
-        pose = beekin.fk(robot, q)
-        if not region(pose[:3, 3]) or check.clearance(q)[0] < margin:
-            continue
-        plain = beekin.solve(robot, **target_of(pose), seed=len(poses), tol=tol, rot_tol=rot_tol)
-        if plain.success and check.clearance(plain.q)[0] < margin:
-            poses.append(pose)
-    print(f"\n== {name} ({robot.name}, {robot.dof} joints, {args.pose} targets): {len(poses)} targets whose "
-          f"nearest unconstrained solution collides ({tries} configurations drawn)")
+    drawn = candidates = plain_solved = 0
+    while len(poses) < args.targets and drawn < args.max_draws:
+        qs = robot.lower + rng.random((min(20000, args.max_draws - drawn), robot.dof)) * span
+        drawn += len(qs)
+        frames = beekin.fk_batch(robot, qs)
+        inside = np.array([region(p) for p in frames[:, :3, 3]], dtype=bool)
+        free = np.zeros(len(qs), dtype=bool)
+        free[inside] = check.min_clearances(qs[inside]) >= margin
+        for pose in frames[free]:
+            if len(poses) >= args.targets:
+                break
+            candidates += 1
+            plain = beekin.solve(robot, **target_of(pose), seed=len(poses), tol=tol, rot_tol=rot_tol)
+            plain_solved += plain.success
+            if plain.success and check.clearance(plain.q)[0] < margin:
+                poses.append(pose)
+    print(f"\n== {name} ({robot.name}, {robot.dof} joints, {args.pose} targets): {len(poses)} targets "
+          f"(of {args.targets} asked) whose nearest unconstrained solution collides: {drawn} configurations "
+          f"drawn, {candidates} of them collision-free with the tool in the region tried, {plain_solved} of "
+          f"those solved without the scene, {len(poses)} of these in collision")
+    if len(poses) < args.targets:
+        print(f"   fewer targets than asked: the figures below are over {len(poses)} targets "
+              f"(raise --max-draws for more)")
     if not poses:
         return None
 
@@ -256,9 +271,12 @@ def run_scenario(name, args, rng):
     for label in peers:
         p99, b99 = np.percentile(times[label], 99), np.percentile(bee, 99)
         ratio = b99 / p99 if np.isfinite(p99) else 0.0
+        k = labels.index(label)
+        each = [np.percentile(runs[r, 0], 99) / np.percentile(runs[r, k], 99) for r in range(args.repeats)]
         print(f"   beekin time to 99% / {label} time to 99%: "
               + (f"{ratio:.3f}" if np.isfinite(b99) else "beekin did not reach 99%")
-              + ("" if np.isfinite(p99) else f" (the peer did not reach 99% within {args.cap_ms:g} ms)"))
+              + ("" if np.isfinite(p99) else f" (the peer did not reach 99% within {args.cap_ms:g} ms)")
+              + f"; repeat by repeat: {' '.join(f'{v:.3f}' for v in each)}")
     return times
 
 
@@ -276,7 +294,9 @@ def _variant(dispatcher, **replace):
 def ablation(robot, poses, full, geometry, scene, tol, rot_tol, solved, repeats):
     """[internal] The hybrid kernel as beekin.solve runs it, against copies without one of its
     collision measures: fresh starts alternating central and uniform after a descent reached the
-    target in collision (instead of uniform only), and (arms of 7 joints or more) the null-space
+    target in collision (instead of uniform only), those uniform starts plain uniform samples
+    (instead of the one of REPEL_SAMPLES farthest from the colliding solutions found), and (arms of
+    7 joints or more) the null-space
     clearing steered by central differences of the penalty (2 n evaluations a step) instead of the
     compiled gradient: same records, seeds and targets, interleaved; success re-checked as for
     every method."""
@@ -287,7 +307,8 @@ def ablation(robot, poses, full, geometry, scene, tol, rot_tol, solved, repeats)
 
     config = hybrid_config(HybridParams())
     variants = {"as shipped": kernel.hybrid,
-                "central fresh starts after a collision": _variant(kernel.hybrid, COLLIDED_UNIFORM=False)}
+                "central fresh starts after a collision": _variant(kernel.hybrid, COLLIDED_UNIFORM=False),
+                "uniform starts not repelled": _variant(kernel.hybrid, REPEL_SAMPLES=1)}
     if robot.dof >= kernel.CLEAR_MIN_JOINTS:  # the null-space clearing runs on these arms only
         variants["clearing by central differences"] = _variant(
             kernel.hybrid, clear_in_null_space=_variant(kernel.clear_in_null_space, CLEAR_GRADIENT=False))
@@ -418,6 +439,8 @@ def main() -> None:
     parser.add_argument("--rot-tol", type=float, default=1e-6, help="orientation tolerance [rad] (full poses)")
     parser.add_argument("--cap-ms", type=float, default=50.0, help="a peer's restarts stop after this long per target")
     parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--max-draws", type=int, default=3_000_000,
+                        help="random configurations drawn per scenario at most, looking for targets")
     parser.add_argument("--repeats", type=int, default=3, help="interleaved repeats; each target's median time is used")
     parser.add_argument("--scenario", choices=("all", *SCENARIOS), default="all")
     parser.add_argument("--pose", choices=("full", "position"), default="full")

@@ -673,3 +673,72 @@ def test_cli_solve_all_json_labels_every_branch(tmp_path):
         assert item["collision_free"] == (d >= 0.01 - 1e-9) and item["success"] == item["collision_free"]
         assert item["min_clearance"] == pytest.approx(d, abs=1e-9)
     assert robot.dof == len(items[0]["q"])
+
+
+# --------------------------------------------------------------------------- the beekin.solve fast path
+
+def test_repeated_scene_solves_match_the_general_route_and_are_rechecked():
+    # From the second call on, beekin.solve with a scene runs the cached template's record in one
+    # compiled call that also returns the answer's clearance: it must give what the general route
+    # (a problem built from scratch, solve_seeded) gives, and every collision_free answer must clear
+    # the obstacles by coal's distances too.
+    from beekin import _seeding
+
+    robot = beekin.load_robot(ARM)
+    scene = _scene()
+    targets = [[0.55, 0.0, 0.25], [0.5, 0.1, 0.3], [0.45, -0.1, 0.2], [0.4, 0.0, 0.45], [0.1, 0.35, 0.3]]
+    beekin.solve(robot, np.array(targets[0]), seed=0, scene=scene, self_collision=True)  # caches the template
+    seen_free = seen_blocked = False
+    for i, target in enumerate(targets):
+        fast = beekin.solve(robot, np.array(target), seed=i, scene=scene, self_collision=True)
+        problem = IKProblem.create(robot, target, scene=scene, self_collision=True)
+        general = beekin.get_solver("hybrid")().solve_seeded(problem, _seeding.kernel_seed(i))
+        np.testing.assert_array_equal(fast.q, general.q)
+        assert (fast.success, fast.status, fast.message, fast.collision_free, fast.closest_pair, fast.nfev) == (
+            general.success, general.status, general.message, general.collision_free, general.closest_pair,
+            general.nfev)
+        clearance, pair = problem.clearance(fast.q)
+        assert fast.min_clearance == clearance and fast.closest_pair == pair
+        tool, d = _independent_check(ARM, fast.q, scene, 1e-6)
+        assert fast.min_clearance <= d + 1e-9  # robot-obstacle pairs are among the checked ones
+        if fast.collision_free:
+            assert d >= scene.margin - 1e-9
+        if fast.success:
+            seen_free = True
+            assert fast.collision_free and np.linalg.norm(tool - np.array(target)) <= 1e-6
+        elif fast.collision_free is False:
+            seen_blocked = True
+    assert seen_free and seen_blocked  # the last target lies inside the ball
+
+
+def test_scene_fast_path_sees_an_added_obstacle_and_a_pose_target():
+    robot = beekin.load_robot(ARM)
+    scene = beekin.Scene(margin=0.01)
+    target = np.array([0.55, 0.0, 0.25])
+    first = beekin.solve(robot, target, seed=0, x0=[0.0, -1.2, 1.5, 0.0], scene=scene)
+    assert first.success and first.collision_free
+    _, d = _independent_check(ARM, first.q, _board_scene(), 1e-6)
+    assert d < 0.0  # this answer passes through the board added next
+    scene.add_box(BOARD["center"], BOARD["size"], name="board")
+    again = beekin.solve(robot, target, seed=0, x0=[0.0, -1.2, 1.5, 0.0], scene=scene)
+    assert again.success and again.collision_free and again.closest_pair is not None
+    _, d = _independent_check(ARM, again.q, scene, 1e-6)
+    assert d >= scene.margin - 1e-9
+
+
+def test_pose_target_takes_the_same_answer_as_position_and_orientation():
+    robot = beekin.load_robot("puma560")
+    pose = beekin.fk(robot, np.array([0.3, -0.5, 0.4, 0.2, 0.6, -0.1]))
+    by_parts = beekin.solve(robot, pose[:3, 3].copy(), orientation=pose[:3, :3].copy(), seed=3)
+    for kwargs in (dict(pose=pose), dict(position=pose), dict(pose=np.asfortranarray(pose))):
+        res = beekin.solve(robot, seed=3, **kwargs)
+        np.testing.assert_array_equal(res.q, by_parts.q)
+    near = pose.copy()
+    near[:3, :3] *= 1.0 + 1e-7  # not exact: the orientation rule projects it, as for a (3, 3) matrix
+    a = beekin.solve(robot, pose=near, seed=3)
+    b = beekin.solve(robot, near[:3, 3].copy(), orientation=near[:3, :3].copy(), seed=3)
+    np.testing.assert_array_equal(a.q, b.q)
+    bad = pose.copy()
+    bad[3, 0] = 0.5
+    with pytest.raises(InvalidInputError, match="last row"):
+        beekin.solve(robot, pose=bad)

@@ -142,6 +142,30 @@ def orientation_for_call(value) -> np.ndarray | None:
     return _validate.as_orientation(value)
 
 
+def pose_for_call(position, pose, orientation, rpy, rotvec) -> tuple[np.ndarray, np.ndarray] | None:
+    """(position (3,) [m], rotation (3, 3)) of a target given as a (4, 4) float64 transform (as
+    `pose`, or as `position` with nothing else) whose last row is exactly (0, 0, 0, 1), whose
+    position is finite within MAX_POSITION and whose rotation is exact to rounding (the rule of
+    orientation_for_call); both are C-contiguous copies. None for anything else: the caller then
+    runs _validate.as_target, which gives the same target or the error message."""
+    if pose is None:
+        pose, position = position, None
+    if (position is not None or orientation is not None or rpy is not None or rotvec is not None
+            or type(pose) is not np.ndarray or pose.dtype is not _FLOAT64 or pose.shape != (4, 4)):
+        return None
+    r0, r1, r2, r3 = pose.tolist()
+    x, y, z = r0[3], r1[3], r2[3]
+    limit = _validate.MAX_POSITION
+    if r3 != [0.0, 0.0, 0.0, 1.0] or not (-limit <= x <= limit and -limit <= y <= limit and -limit <= z <= limit):
+        return None  # (NaN fails)
+    point = np.array((x, y, z))
+    rotation = np.array(pose[:3, :3], order="C")
+    defect, det = rotation_defect(rotation)
+    if not (defect <= 1e-13 and det > 0.0):  # NaN fails both
+        return None
+    return point, rotation
+
+
 def joint_vector_for_call(robot, value, name: str):
     """_validate.as_joint_vector(robot, value, name, optional=True), with a fast path for a finite
     (n,) float64 array (returned as it is: the solver copies it before use)."""
@@ -276,24 +300,39 @@ def _is_plain_position(value) -> bool:
         limit = _validate.MAX_POSITION
         return -limit <= x <= limit and -limit <= y <= limit and -limit <= z <= limit  # NaN fails
     return False
-def _collision_problem_for_call(robot, position, rotation, tool, q_ref, scene, self_collision, geometry,
-                                scalars) -> IKProblem | None:
-    """The fast path of problem_for_call with collision checks: a beekin.Scene (not a file), no tool
-    point or q_ref, plain float scalars; the template is keyed by the robot, the scene's identity, its
+def _collision_template(robot, rotation, scene, self_collision, geometry, scalars):
+    """(the _TEMPLATES key, the cached _Template or None) of a call with collision checks that can
+    take the fast path (a beekin.Scene, not a file, or None; self_collision a bool; plain float
+    scalars), or (None, None) when it cannot. The key holds the robot, the scene's identity, its
     obstacles (their identities: adding one makes a new key) and margin, the geometry and
-    self_collision, so a changed scene is never served from an old record. None: not this case."""
+    self_collision, so a changed scene is never served from an old record."""
     from .scene import Scene
 
-    if tool is not None or q_ref is not None or tuple(map(type, scalars)) != _SIX_FLOATS:
-        return None
-    if not (scene is None or type(scene) is Scene) or type(self_collision) is not bool:
-        return None
+    if tuple(map(type, scalars)) != _SIX_FLOATS or type(self_collision) is not bool:
+        return None, None
+    if not (scene is None or type(scene) is Scene):
+        return None, None
     scene_key = None if scene is None else (id(scene), tuple(map(id, scene.obstacles)), scene.margin)
     key = ("collision", id(robot), rotation is not None, scene_key, id(geometry), self_collision, *scalars)
     entry = _TEMPLATES.get(key)
-    point = _plain_position(position) if entry is not None else None
-    if point is not None and entry[0] is robot and entry[1] is scene and entry[2] is geometry:
-        return _retargeted(entry[3], point, rotation)
+    if entry is not None and entry[0] is robot and entry[1] is scene and entry[2] is geometry:
+        return key, entry[3]
+    return key, None
+
+
+def _collision_problem_for_call(robot, position, rotation, tool, q_ref, scene, self_collision, geometry,
+                                scalars) -> IKProblem | None:
+    """The fast path of problem_for_call with collision checks (see _collision_template; no tool
+    point or q_ref): the cached template retargeted, or the problem built and its template cached.
+    None: not this case."""
+    if tool is not None or q_ref is not None:
+        return None
+    key, template = _collision_template(robot, rotation, scene, self_collision, geometry, scalars)
+    if key is None:
+        return None
+    point = _plain_position(position) if template is not None else None
+    if point is not None:
+        return _retargeted(template.problem, point, rotation)
     tol, rot_tol, orientation_weight, position_weight, posture_weight, limit_margin_weight = scalars
     problem = problem_from_options(robot, position, rotation, tol=tol, rot_tol=rot_tol,
                                    orientation_weight=orientation_weight, position_weight=position_weight,
@@ -301,8 +340,38 @@ def _collision_problem_for_call(robot, position, rotation, tool, q_ref, scene, s
                                    scene=scene, self_collision=self_collision, geometry=geometry)
     if len(_TEMPLATES) >= _CACHE_SIZE:
         _TEMPLATES.clear()
-    _TEMPLATES[key] = (robot, scene, geometry, problem)  # kept alive so that their ids are not reused
+    fields = plain_fields(problem.record)
+    at_position, at_rotation = _TARGET_FIELDS
+    template = _Template(robot, problem, fields[:at_position], fields[at_position + 1:at_rotation],
+                         fields[at_rotation], fields[at_rotation + 1:], bool(np.any(robot.continuous)))
+    _TEMPLATES[key] = (robot, scene, geometry, template)  # kept alive so that their ids are not reused
     return problem
+
+
+def solve_scene_cached(engine: Solver, robot, position, rotation, x0, seed, scene, self_collision, geometry,
+                       scalars):
+    """The IKResult of beekin.solve with collision checks (a scene, self_collision or geometry) and
+    no tool point or q_ref, or None when the call is not one for this fast path (a solver without
+    solve_scene_fields, a template not cached yet, options that are not plain, a position that is
+    not a plain (3,) array; the caller then takes the full route, which also gives any error
+    message and caches the template). As solve_cached: the cached template's record fields around
+    the new target go straight to one compiled call, which also returns the answer's clearance."""
+    if not hasattr(engine, "solve_scene_fields"):
+        return None
+    if type(robot) is not Robot:
+        robot = load_robot(robot)
+    key, entry = _collision_template(robot, rotation, scene, self_collision, geometry, scalars)
+    if entry is None or not _is_plain_position(position):
+        return None
+    fields = (*entry.head, position, *entry.middle,
+              entry.rotation if rotation is None else np.ascontiguousarray(rotation, dtype=np.float64), *entry.tail)
+    if x0 is not None:
+        x0 = joint_vector_for_call(robot, x0, "x0")
+        if entry.continuous:
+            x0 = wrap_continuous(robot, x0)
+    if type(seed) is int and 0 <= seed < _TWO_32:  # one entropy word: the kernel builds it
+        return engine.solve_scene_fields(entry.problem, fields, _NO_WORDS, x0, seed)
+    return engine.solve_scene_fields(entry.problem, fields, _seeding.entropy_words(_seeding.root_entropy(seed)), x0)
 
 
 def _retargeted(template: IKProblem, position: np.ndarray, rotation: np.ndarray | None) -> IKProblem:

@@ -52,10 +52,18 @@ def solve(robot, position=None, *, orientation=None, pose=None, rpy=None, rotvec
                                                                     and orientation.shape == (3, 3)))):
         # the common call (a (3,) array, a (3, 3) matrix or nothing): the fast checks of _entry
         rotation = None if orientation is None else _entry.orientation_for_call(orientation)
+    elif (fast_pose := _entry.pose_for_call(position, pose, orientation, rpy, rotvec)) is not None:
+        position, rotation = fast_pose  # a (4, 4) float64 transform exact to rounding
     else:
         position, rotation = _validate.as_target(position, orientation, pose=pose, rpy=rpy, rotvec=rotvec,
                                                  quat_order=quat_order)
     engine = _entry.cached_solver(solver, params)
+    if tool is None and q_ref is None and (scene is not None or self_collision is True or geometry is not None):
+        result = _entry.solve_scene_cached(engine, robot, position, rotation, x0, seed, scene, self_collision,
+                                           geometry, (tol, rot_tol, orientation_weight, position_weight,
+                                                      posture_weight, limit_margin_weight))
+        if result is not None:
+            return result
     if tool is None and q_ref is None and scene is None and self_collision is False and geometry is None:
         result = _entry.solve_cached(engine, robot, position, rotation, x0, seed, tol, rot_tol, orientation_weight,
                                      position_weight, posture_weight, limit_margin_weight)

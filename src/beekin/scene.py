@@ -140,11 +140,11 @@ class Scene:
         """(capsules (o, 7), boxes (b, 15), planes (p, 4), names in that order): kernel form (kept
         until the obstacles change)."""
         key = tuple(map(id, self.obstacles))
-        cached = self.__dict__.get("_arrays")
+        cached = self.__dict__.get("_kernel_arrays")  # (not "_arrays": that would hide the method below)
         if cached is not None and cached[0] == key:
             return cached[1]
         out = self._arrays()
-        self.__dict__["_arrays"] = (key, out)
+        self.__dict__["_kernel_arrays"] = (key, out)
         return out
 
     def _arrays(self):

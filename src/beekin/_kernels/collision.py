@@ -22,7 +22,7 @@ from typing import NamedTuple
 import numba as nb
 import numpy as np
 from numba import types
-from numba.extending import overload
+from numba.extending import intrinsic, overload
 
 from .fk import PRISMATIC, affine_of, affine_product, joint_motion
 
@@ -52,6 +52,34 @@ class Collision(NamedTuple):
     weight: float
 
 
+@intrinsic
+def _stack_doubles(typingctx, count):
+    """A pointer to `count` float64 on the calling function's stack, freed when it returns (LLVM
+    brackets an inlined copy with stacksave / stackrestore). Why: penetration is evaluated inside
+    the population loops compiled without reference counting (_nrt=False), where no array may be
+    created, and an allocation per evaluation would cost time anyway."""
+    def codegen(context, builder, signature, args):
+        return builder.alloca(context.get_value_type(types.float64), size=args[0])
+    return types.CPointer(types.float64)(types.intp), codegen
+
+
+def _put(out, i, c, value):
+    """out[i, c] = value for an (m, 6) array, out[6 i + c] for a _stack_doubles pointer (compiled use only)."""
+    raise NotImplementedError("_put is only callable from compiled code")
+
+
+@overload(_put, inline="always")
+def _put_impl(out, i, c, value):
+    if isinstance(out, types.CPointer):
+        def put_pointer(out, i, c, value):
+            out[6 * i + c] = value
+        return put_pointer
+
+    def put_array(out, i, c, value):
+        out[i, c] = value
+    return put_array
+
+
 @nb.njit(cache=True, nogil=True)
 def world_capsules(col, pre, joint_types, q, out):
     """out (m, 6) [m]: the world end points a, b of every robot capsule at joint vector q (n,)."""
@@ -74,7 +102,7 @@ def _place(col, pre, joint_types, q, out, axes, with_axes):
     start = col.start
     for i in range(start[0], start[1]):
         for c in range(6):
-            out[i, c] = local[i, c]
+            _put(out, i, c, local[i, c])
     n = q.shape[0]
     last = n
     while last > 0 and start[last] == start[last + 1]:
@@ -96,9 +124,9 @@ def _place(col, pre, joint_types, q, out, axes, with_axes):
                 x = local[i, 3 * e]
                 y = local[i, 3 * e + 1]
                 z = local[i, 3 * e + 2]
-                out[i, 3 * e] = a00 * x + a01 * y + a02 * z + a03
-                out[i, 3 * e + 1] = a10 * x + a11 * y + a12 * z + a13
-                out[i, 3 * e + 2] = a20 * x + a21 * y + a22 * z + a23
+                _put(out, i, 3 * e, a00 * x + a01 * y + a02 * z + a03)
+                _put(out, i, 3 * e + 1, a10 * x + a11 * y + a12 * z + a13)
+                _put(out, i, 3 * e + 2, a20 * x + a21 * y + a22 * z + a23)
 
 
 @nb.njit(cache=True, nogil=True, inline="always")
@@ -407,8 +435,9 @@ def penetration(q, col, pre, joint_types):
     0 when every pair clears the margin. A pair whose bounding-sphere gap (_ball_gap; a box's
     circumscribed sphere) already clears the margin adds nothing and skips its exact distance."""
     local = col.local
-    w = np.empty((local.shape[0], 6))
-    world_capsules(col, pre, joint_types, q, w)
+    m = local.shape[0]
+    w = _stack_doubles(6 * m)  # world end points a, b of capsule i at w[6 i:6 i + 6] (no array: see _stack_doubles)
+    _place(col, pre, joint_types, q, w, _NO_AXES, False)
     margin = col.margin
     total = 0.0
     pairs = col.pairs
@@ -416,24 +445,24 @@ def penetration(q, col, pre, joint_types):
         i = pairs[p, 0]
         j = pairs[p, 1]
         reach = margin + local[i, 6] + local[j, 6]
-        if _ball_gap(w[i, 0], w[i, 1], w[i, 2], w[i, 3], w[i, 4], w[i, 5],
-                     w[j, 0], w[j, 1], w[j, 2], w[j, 3], w[j, 4], w[j, 5]) >= reach:
+        if _ball_gap(w[6 * i], w[6 * i + 1], w[6 * i + 2], w[6 * i + 3], w[6 * i + 4], w[6 * i + 5],
+                     w[6 * j], w[6 * j + 1], w[6 * j + 2], w[6 * j + 3], w[6 * j + 4], w[6 * j + 5]) >= reach:
             continue
-        d = segment_distance(w[i, 0], w[i, 1], w[i, 2], w[i, 3], w[i, 4], w[i, 5],
-                             w[j, 0], w[j, 1], w[j, 2], w[j, 3], w[j, 4], w[j, 5])
+        d = segment_distance(w[6 * i], w[6 * i + 1], w[6 * i + 2], w[6 * i + 3], w[6 * i + 4], w[6 * i + 5],
+                             w[6 * j], w[6 * j + 1], w[6 * j + 2], w[6 * j + 3], w[6 * j + 4], w[6 * j + 5])
         if d < reach:
             total += reach - d
     obstacles = col.obstacles
     boxes = col.boxes
     planes = col.planes
-    for i in range(col.start[1], w.shape[0]):
+    for i in range(col.start[1], m):
         r = local[i, 6]
-        ax = w[i, 0]
-        ay = w[i, 1]
-        az = w[i, 2]
-        bx = w[i, 3]
-        by = w[i, 4]
-        bz = w[i, 5]
+        ax = w[6 * i]
+        ay = w[6 * i + 1]
+        az = w[6 * i + 2]
+        bx = w[6 * i + 3]
+        by = w[6 * i + 4]
+        bz = w[6 * i + 5]
         for o in range(obstacles.shape[0]):
             reach = margin + r + obstacles[o, 6]
             if _ball_gap(ax, ay, az, bx, by, bz, obstacles[o, 0], obstacles[o, 1], obstacles[o, 2],
@@ -503,6 +532,27 @@ def clearances(q, col, pre, joint_types):
     world_capsules(col, pre, joint_types, q, w)
     pair_distances(col, w, d)
     return d
+
+
+@nb.njit(cache=True, nogil=True)
+def min_clearance(q, col, pre, joint_types):
+    """(the smallest signed distance [m] over every checked pair at q (n,), the index of that pair in
+    pair_distances' order): clearances(q, ...).min() and its argmin (the first on ties) in one
+    compiled call (a NaN distance is returned as the minimum, as numpy does); (inf, -1) where nothing
+    is checked."""
+    w = np.empty((col.local.shape[0], 6))
+    d = np.empty(pair_count(col))
+    world_capsules(col, pre, joint_types, q, w)
+    k = pair_distances(col, w, d)
+    best = math.inf
+    at = -1
+    for i in range(k):
+        if d[i] < best:
+            best = d[i]
+            at = i
+        elif d[i] != d[i]:  # NaN (numpy's min and argmin give it too): never read as clear
+            return d[i], i
+    return best, at
 
 
 @nb.njit(cache=True, nogil=True)

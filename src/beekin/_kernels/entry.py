@@ -18,6 +18,7 @@ import numpy as np
 from numba import types
 from numba.extending import overload
 
+from .collision import min_clearance
 from .hybrid import HybridConfig, hybrid
 from .objective import settle_and_check
 from .record import ProblemRecord, Secondary
@@ -74,3 +75,16 @@ def hybrid_checked(record_fields, full, tol, rot_tol, settings, x0, seed_words, 
                                                            as_hybrid_config(settings), x0, seed)
     pe, ae = settle_and_check(q, prob, q_out)
     return fun, nfev, nit, history, success, timed_out, pe, ae
+
+
+@nb.njit(cache=True, nogil=True)
+def hybrid_checked_clear(record_fields, full, tol, rot_tol, settings, x0, seed_words, seed, derive, q_out):
+    """hybrid_checked on a record with collision geometry (record_fields[13] a Collision), and the
+    clearance of its settled answer q_out (n,) in the same call: returns hybrid_checked's 8 values,
+    then the smallest signed distance [m] over every checked pair at q_out and that pair's index in
+    collision.pair_distances' order (collision.min_clearance: (inf, -1) with no pair)."""
+    fun, nfev, nit, history, success, timed_out, pe, ae = hybrid_checked(
+        record_fields, full, tol, rot_tol, settings, x0, seed_words, seed, derive, q_out)
+    col = record_fields[13]
+    clearance, pair = min_clearance(q_out, col, record_fields[0], record_fields[2])
+    return fun, nfev, nit, history, success, timed_out, pe, ae, clearance, pair

@@ -145,7 +145,9 @@ class Solver:
         """`search`, and optionally the settling and FK re-check of its answer in the same compiled
         call. Returns search's 6 values and `checked`: None (Solver._result settles and checks), or
         (settled q (n,), position error [m], orientation error [rad]) exactly as
-        _kernels.objective.settle_and_check gives them for the answer."""
+        _kernels.objective.settle_and_check gives them for the answer, optionally followed (problems
+        with collision checks) by the settled answer's clearance [m] and the index of its closest
+        pair in problem.pair_names (-1: none), as _kernels.collision.min_clearance gives them."""
         return (*self.search(problem, seed, x0), None)
 
     def _result(self, problem, q, fun, nfev, nit, history, ended, elapsed, checked=None, base=None) -> IKResult:
@@ -153,9 +155,13 @@ class Solver:
         and its FK errors (see checked_search); base: None, or _result_base(problem) built before."""
         # Continuous joints wrap, the others are clipped (compiled), then the errors are recomputed
         # by FK at the answer: what the caller gets is what was checked.
+        clear = None  # (clearance [m], pair index) of the settled answer, when the search gave them
         if checked is None:
             settled = np.empty(problem.robot.dof)
             pos_err, rot_err = settle_and_check(np.ascontiguousarray(q, dtype=np.float64), problem.record, settled)
+        elif len(checked) == 5:
+            settled, pos_err, rot_err, clearance, pair = checked
+            clear = (clearance, pair)
         else:
             settled, pos_err, rot_err = checked
         pos_err = float(pos_err)
@@ -164,8 +170,13 @@ class Solver:
         fields = (self._result_base(problem) if base is None else base).copy()
         blocked = False  # the target reached, but in collision
         if problem.record.collision is not None:
-            # Re-checked at the settled answer: success needs every checked pair the margin apart.
-            clearance, closest = problem.clearance(settled)
+            # Re-checked at the settled answer: success needs every checked pair the margin apart
+            # (computed in the search's compiled call when it gave them, collision.min_clearance).
+            if clear is None:
+                clearance, closest = problem.clearance(settled)
+            else:
+                clearance = float(clear[0])
+                closest = None if clear[1] < 0 else tuple(problem.pair_names[clear[1]])
             collision_free = bool(clearance >= problem.record.collision.margin)
             fields["min_clearance"], fields["closest_pair"], fields["collision_free"] = clearance, closest, collision_free
             if success and not collision_free:

@@ -14,7 +14,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .._kernels.batch import hybrid_batch, hybrid_path
-from .._kernels.entry import hybrid_checked
+from .._kernels.entry import hybrid_checked, hybrid_checked_clear
 from .._kernels.hybrid import HybridConfig, hybrid
 from .._kernels.multistart import descend_all
 from .._kernels.record import ENDED_BUDGET, ENDED_TIME
@@ -81,10 +81,11 @@ class Hybrid(Solver):
     def _compile(self, problem):
         tiny = HybridParams(cycles=1, max_starts=2, time_limit=1.0)
         fields = plain_fields(problem.record)
+        kernel = hybrid_checked if problem.record.collision is None else hybrid_checked_clear
         for x0 in (np.empty(0), 0.5 * (problem.lower + problem.upper)):
             for words, derive in ((_NO_WORDS, False), (_NO_WORDS, True), (_ONE_WORD, True)):
-                hybrid_checked(fields, problem.orientation is not None, float(problem.tol), float(problem.rot_tol),
-                               tuple(hybrid_config(tiny)), x0, words, 0, derive, np.empty(problem.robot.dof))
+                kernel(fields, problem.orientation is not None, float(problem.tol), float(problem.rot_tol),
+                       tuple(hybrid_config(tiny)), x0, words, 0, derive, np.empty(problem.robot.dof))
 
     def _settings(self) -> tuple:
         """The HybridConfig of this solver's parameters as a plain tuple (built once per instance)."""
@@ -94,6 +95,8 @@ class Hybrid(Solver):
         return settings
 
     def checked_search(self, problem, seed, x0):
+        if problem.record.collision is not None:  # the answer's clearance comes from the same call
+            return self._checked_clear(problem, plain_fields(problem.record), _NO_WORDS, seed, False, x0)[:-1]
         settled = np.empty(problem.robot.dof)
         fun, nfev, nit, history, success, timed_out, pe, ae = hybrid_checked(
             plain_fields(problem.record), problem.orientation is not None, float(problem.tol),
@@ -127,6 +130,39 @@ class Hybrid(Solver):
         return self._result(template, None, fun, nfev, nit, history,
                             ENDED_TIME if (timed_out and not success) else ENDED_BUDGET, elapsed, (settled, pe, ae),
                             base)
+
+    def _checked_clear(self, problem, fields, seed_words, seed, derive, x0):
+        """checked_search's 7 values on a problem with collision checks, from one compiled call
+        (hybrid_checked_clear on the record `fields`, the seed as there), then the call's wall time [s]."""
+        settled = np.empty(problem.robot.dof)
+        start = time.perf_counter()
+        fun, nfev, nit, history, success, timed_out, pe, ae, clearance, pair = hybrid_checked_clear(
+            fields, problem.orientation is not None, float(problem.tol), float(problem.rot_tol), self._settings(),
+            _NO_START if x0 is None else x0, seed_words, seed, derive, settled)
+        elapsed = time.perf_counter() - start
+        return (None, fun, nfev, nit, history, ENDED_TIME if (timed_out and not success) else ENDED_BUDGET,
+                (settled, pe, ae, clearance, pair), elapsed)
+
+    def solve_scene_fields(self, template, fields, seed_words, x0=None, seed=0):
+        """solve_fields for a template with collision checks (the beekin.solve fast path with a scene
+        or self_collision, _entry.solve_scene_cached): `fields` the retargeted record's plain fields,
+        the seed as solve_fields takes it; the search, settling, FK and clearance re-checks of the
+        answer in one compiled call."""
+        self.warm_up(template)
+        _, fun, nfev, nit, history, ended, checked, elapsed = self._checked_clear(template, fields, seed_words, seed,
+                                                                                   True, x0)
+        return self._result(template, None, fun, nfev, nit, history, ended, elapsed, checked,
+                            self._scene_base(template))
+
+    def _scene_base(self, template) -> dict:
+        """_result_base(template), built once per template (kept for at most 256 templates)."""
+        known = self.__dict__.setdefault("_scene_templates", {})
+        base = known.get(template)
+        if base is None:
+            if len(known) >= 256:
+                known.clear()
+            base = known[template] = self._result_base(template)
+        return base
 
     def search(self, problem, seed, x0):
         start = np.empty(0) if x0 is None else np.ascontiguousarray(x0, dtype=np.float64)
