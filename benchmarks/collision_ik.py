@@ -6,6 +6,7 @@ collision-free (every answer checked with the same geometry), on the same target
     python benchmarks/collision_ik.py --scenario puma-shelf --targets 100
     python benchmarks/collision_ik.py --pairs-only                       # [internal] clearance kernel
     python benchmarks/collision_ik.py --ablation --targets 100   # and [internal] the hybrid's collision measures
+    python benchmarks/collision_ik.py --ablation-only --repeats 9 --targets 100   # [internal] those alone
 
 Scenarios (margin 1 cm, self-collision on):
   puma-table   the PUMA 560 (capsules along its links, 5 cm) reaching under a table top;
@@ -211,6 +212,9 @@ def run_scenario(name, args, rng):
               f"(raise --max-draws for more)")
     if not poses:
         return None
+    if args.ablation_only:
+        ablation(robot, poses, full, geometry, scene, tol, rot_tol, solved, args.repeats)
+        return None
 
     cap = args.cap_ms * 1e-3
     ets = ets_of(robot)
@@ -294,9 +298,7 @@ def _variant(dispatcher, **replace):
 def ablation(robot, poses, full, geometry, scene, tol, rot_tol, solved, repeats):
     """[internal] The hybrid kernel as beekin.solve runs it, against copies without one of its
     collision measures: fresh starts alternating central and uniform after a descent reached the
-    target in collision (instead of uniform only), those uniform starts plain uniform samples
-    (instead of the one of REPEL_SAMPLES farthest from the colliding solutions found), and (arms of
-    7 joints or more) the null-space
+    target in collision (instead of uniform only), and (arms of 7 joints or more) the null-space
     clearing steered by central differences of the penalty (2 n evaluations a step) instead of the
     compiled gradient: same records, seeds and targets, interleaved; success re-checked as for
     every method."""
@@ -307,8 +309,7 @@ def ablation(robot, poses, full, geometry, scene, tol, rot_tol, solved, repeats)
 
     config = hybrid_config(HybridParams())
     variants = {"as shipped": kernel.hybrid,
-                "central fresh starts after a collision": _variant(kernel.hybrid, COLLIDED_UNIFORM=False),
-                "uniform starts not repelled": _variant(kernel.hybrid, REPEL_SAMPLES=1)}
+                "central fresh starts after a collision": _variant(kernel.hybrid, COLLIDED_UNIFORM=False)}
     if robot.dof >= kernel.CLEAR_MIN_JOINTS:  # the null-space clearing runs on these arms only
         variants["clearing by central differences"] = _variant(
             kernel.hybrid, clear_in_null_space=_variant(kernel.clear_in_null_space, CLEAR_GRADIENT=False))
@@ -448,6 +449,8 @@ def main() -> None:
     parser.add_argument("--ablation", action="store_true",
                         help="[internal] also run the hybrid kernel with its null-space clearing steered by central "
                              "differences of the penalty instead of the compiled gradient, interleaved, same targets")
+    parser.add_argument("--ablation-only", action="store_true",
+                        help="[internal] the ablation alone (no peers, no beekin.solve timing)")
     args = parser.parse_args()
     warnings.filterwarnings("ignore", category=DeprecationWarning)
     if not args.pairs_only:

@@ -71,32 +71,8 @@ CLEAR_MIN_JOINTS = 7  # on a 6-joint arm the position task's null space is its w
 # clears a collision: measured on benchmarks/collision_ik.py (PUMA 560), the steps there only cost time
 COLLIDED_UNIFORM = True  # once a descent has reached the target in collision, fresh starts are all uniform
 # over the ranges (the central ones lead back to the colliding branch near the centre)
-REPEL_SAMPLES = 4  # ... and each is the one of this many uniform samples farthest (range-normalised) from
-# the colliding solutions found so far (a descent tends to end on the branch nearest its start)
-REPEL_KEEP = 32  # colliding solutions remembered for that rule (the first ones found)
 CLEAR_GRADIENT = True  # steer by the compiled penalty gradient (collision.penetration_gradient), not by
 # central differences (2 n penalty evaluations per step)
-
-
-@nb.njit(cache=True, nogil=True)
-def repelled_uniform(lower, upper, known, n_known, samples, state, q, q_try):
-    """q (n,): of `samples` uniform samples over [lower, upper] (n,), the one farthest (the largest
-    range-normalised squared distance to the nearest) from the first n_known rows of known (k, n);
-    one plain uniform sample when n_known is 0 or samples <= 1 (q_try (n,): scratch)."""
-    uniform_in_box(lower, upper, state, q)
-    if n_known == 0 or samples <= 1:
-        return
-    far = math.inf
-    for i in range(n_known):
-        far = min(far, _distance2(q, known[i], lower, upper))
-    for _ in range(samples - 1):
-        uniform_in_box(lower, upper, state, q_try)
-        d = math.inf
-        for i in range(n_known):
-            d = min(d, _distance2(q_try, known[i], lower, upper))
-        if d > far:
-            far = d
-            q[:] = q_try
 
 
 @nb.njit(cache=True, nogil=True)
@@ -153,9 +129,7 @@ def hybrid(prob, full, tol, rot_tol, config, x0, seed):
        descents above failed: best source first, then each time the source farthest
        (range-normalised) from every start tried so far;
     4. fresh starts, alternately central and uniform over the whole ranges (Eq. 9); uniform only
-       once a descent has reached the target in collision (COLLIDED_UNIFORM), each then the one
-       of REPEL_SAMPLES uniform samples farthest from the colliding solutions found
-       (repelled_uniform).
+       once a descent has reached the target in collision (COLLIDED_UNIFORM).
     With collision geometry (prob.collision), a descent that reaches the target in collision is first
     moved along the penalty's gradient in the task's null space (clear_in_null_space, redundant
     arms), and is no success when it still collides.
@@ -202,8 +176,6 @@ def hybrid(prob, full, tol, rot_tol, config, x0, seed):
     tried = np.empty((2 + central_starts + sn, n))  # starts the farthest-source rule compares with
     collided = False  # a descent reached the target in collision: the central region holds a colliding branch
     n_tried = 0
-    blocked = np.empty((REPEL_KEEP if is_given(prob.collision) else 0, n))  # colliding solutions found
-    n_blocked = 0
 
     need = 2 if is_given(prob.collision) else 1  # a descent's first evaluation (and its collision check)
     while not success:
@@ -268,8 +240,6 @@ def hybrid(prob, full, tol, rot_tol, config, x0, seed):
                 q[:] = foods[pick]
             elif starts % 2 == 0 and not (COLLIDED_UNIFORM and collided):
                 central_source(centre, lower, upper, state, q)
-            elif collided:
-                repelled_uniform(lower, upper, blocked, n_blocked, REPEL_SAMPLES, state, q, q_try)
             else:
                 uniform_in_box(lower, upper, state, q)
         if n_tried < tried.shape[0]:
@@ -291,9 +261,6 @@ def hybrid(prob, full, tol, rot_tol, config, x0, seed):
                                                 config.max_step, max_nfev - nfev, ws, q_try)
                 nfev += used
             if pen > 0.0:
-                if reached and n_blocked < blocked.shape[0]:
-                    blocked[n_blocked] = q
-                    n_blocked += 1
                 collided = collided or reached
                 reached = False
                 e = math.sqrt(sq) + pen  # ranked by the objective: pose error plus the penalty
