@@ -22,7 +22,9 @@ up to --max-draws per scenario; the run says how many were drawn and how many ta
 scenario may give fewer than --targets: its figures are then over the targets found). A solution is counted when it is within tol
 (and rot_tol) by beekin's FK and every checked pair clears the margin. Each peer restarts from fresh
 uniform random configurations until it has one, up to --cap-ms per target; beekin.solve is called
-once per target (the hybrid's own restarts and colony). Reported per method: the share solved within
+once per target (the hybrid's own restarts and colony), and for arms with a closed form (the PUMA
+560) also with solver="analytic" (every branch checked for clearance, the collision-free one nearest
+the middle of the limits). Reported per method: the share solved within
 each per-target budget, the median time, and the time by which 99% of the targets are solved.
 Needs the `bench` extra (roboticstoolbox-python, pytracik, example-robot-data).
 """
@@ -241,7 +243,13 @@ def run_scenario(name, args, rng):
         return np.inf
 
     beekin.solve(robot, **target_of(poses[0]), geometry=geometry, scene=scene, self_collision=True, seed=0)  # compile
-    labels = ["beekin.solve (wall)", "beekin.solve (time_s)", *peers]
+    closed_form = full and _has_closed_form(robot)
+    if closed_form:  # every closed-form branch checked for clearance, the collision-free one nearest the middle
+        beekin.solve(robot, **target_of(poses[0]), geometry=geometry, scene=scene, self_collision=True,
+                     solver="analytic")
+    labels = ["beekin.solve (wall)", "beekin.solve (time_s)", *(["beekin analytic (wall)"] if closed_form else []),
+              *peers]
+    first_peer = labels.index(next(iter(peers)))
     runs = np.empty((args.repeats, len(labels), len(poses)))
     for rep in range(args.repeats):  # interleaved: every method on target i before target i + 1
         for i, pose in enumerate(poses):
@@ -252,8 +260,14 @@ def run_scenario(name, args, rng):
             ok = res.success and solved(res.q, pose)
             runs[rep, 0, i] = wall if ok else np.inf
             runs[rep, 1, i] = res.time_s if ok else np.inf
+            if closed_form:
+                t0 = time.perf_counter()
+                res = beekin.solve(robot, **target_of(pose), geometry=geometry, scene=scene, self_collision=True,
+                                   solver="analytic", tol=tol, rot_tol=rot_tol)
+                wall = time.perf_counter() - t0
+                runs[rep, 2, i] = wall if (res.success and solved(res.q, pose)) else np.inf
             for k, once in enumerate(peers.values()):
-                runs[rep, 2 + k, i] = restarts(once, pose)
+                runs[rep, first_peer + k, i] = restarts(once, pose)
     # per target, the median over the repeats (beekin's answer is the same each time: only its time varies)
     times = dict(zip(labels, np.median(runs, axis=0)))
     print(f"   per-target times: median of {args.repeats} interleaved repeats")
@@ -271,17 +285,31 @@ def run_scenario(name, args, rng):
         med = f"{np.median(t) * 1e3:.3f} ms" if np.isfinite(np.median(t)) else "inf"
         print(f"   {label:24s} {len(finite) / len(t):6.1%}  {med:10s} {at99(t):10s} "
               + "  ".join(f"{np.mean(t <= b * 1e-3):7.1%}" for b in BUDGETS_MS))
-    bee = times["beekin.solve (wall)"]
-    for label in peers:
-        p99, b99 = np.percentile(times[label], 99), np.percentile(bee, 99)
-        ratio = b99 / p99 if np.isfinite(p99) else 0.0
-        k = labels.index(label)
-        each = [np.percentile(runs[r, 0], 99) / np.percentile(runs[r, k], 99) for r in range(args.repeats)]
-        print(f"   beekin time to 99% / {label} time to 99%: "
-              + (f"{ratio:.3f}" if np.isfinite(b99) else "beekin did not reach 99%")
-              + ("" if np.isfinite(p99) else f" (the peer did not reach 99% within {args.cap_ms:g} ms)")
-              + f"; repeat by repeat: {' '.join(f'{v:.3f}' for v in each)}")
+    for mine in ("beekin.solve (wall)", "beekin analytic (wall)"):
+        if mine not in times:
+            continue
+        b = labels.index(mine)
+        for label in peers:
+            p99, b99 = np.percentile(times[label], 99), np.percentile(times[mine], 99)
+            ratio = b99 / p99 if np.isfinite(p99) else 0.0
+            k = labels.index(label)
+            each = [np.percentile(runs[r, b], 99) / np.percentile(runs[r, k], 99) for r in range(args.repeats)]
+            print(f"   {mine} time to 99% / {label} time to 99%: "
+                  + (f"{ratio:.3f}" if np.isfinite(b99) else "beekin did not reach 99%")
+                  + ("" if np.isfinite(p99) else f" (the peer did not reach 99% within {args.cap_ms:g} ms)")
+                  + f"; repeat by repeat: {' '.join(f'{v:.3f}' for v in each)}")
     return times
+
+
+def _has_closed_form(robot) -> bool:
+    """True when beekin's closed form solves the robot's chain (solver="analytic")."""
+    from beekin.kinematics.decompose import decompose
+
+    try:
+        decompose(robot)
+    except Exception:
+        return False
+    return True
 
 
 def _variant(dispatcher, **replace):

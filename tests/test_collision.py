@@ -742,3 +742,37 @@ def test_pose_target_takes_the_same_answer_as_position_and_orientation():
     bad[3, 0] = 0.5
     with pytest.raises(InvalidInputError, match="last row"):
         beekin.solve(robot, pose=bad)
+
+
+def test_analytic_with_a_scene_returns_the_nearest_collision_free_branch():
+    robot = beekin.load_robot("puma560")
+    geometry = RobotGeometry.skeleton(robot, 0.05)
+    scene = beekin.Scene(margin=0.01).add_box([0.55, 0.0, -0.25], [0.5, 1.2, 0.05], name="table")
+    kw = dict(geometry=geometry, scene=scene, self_collision=True)
+    check = IKProblem.create(robot, [0.4, 0.0, 0.0], **kw)
+    rng = np.random.default_rng(4)
+    qs = robot.lower + rng.random((200_000, 6)) * (robot.upper - robot.lower)
+    frames = beekin.fk_batch(robot, qs)
+    p = frames[:, :3, 3]
+    under = (0.35 < p[:, 0]) & (p[:, 0] < 0.75) & (np.abs(p[:, 1]) < 0.5) & (-0.6 < p[:, 2]) & (p[:, 2] < -0.32)
+    under[under] = check.min_clearances(qs[under]) >= 0.01  # reachable there without collision
+    blocked = 0
+    for pose in frames[under]:  # poses under the table whose closed-form answer without the scene collides
+        plain = beekin.solve(robot, pose=pose, solver="analytic")
+        if not plain.success or check.clearance(plain.q)[0] >= 0.01:
+            continue
+        res = beekin.solve(robot, pose=pose, solver="analytic", **kw)
+        assert res.success and res.collision_free  # q itself is a collision-free solution
+        T = beekin.fk(robot, res.q)
+        assert np.linalg.norm(T[:3, 3] - pose[:3, 3]) <= 1e-6 and np.abs(T[:3, :3] - pose[:3, :3]).max() < 1e-6
+        assert (res.min_clearance, res.closest_pair) == check.clearance(res.q)
+        assert res.min_clearance >= 0.01
+        # no collision-free branch lies nearer the middle of the limits
+        centre = 0.5 * (robot.lower + robot.upper)
+        for b in beekin.solve_all(robot, pose=pose, solver="analytic"):
+            if np.linalg.norm(b.q - centre) < np.linalg.norm(res.q - centre) - 1e-9:
+                assert check.clearance(b.q)[0] < 0.01
+        blocked += 1
+        if blocked == 3:
+            break
+    assert blocked == 3

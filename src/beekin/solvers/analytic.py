@@ -203,7 +203,8 @@ class AnalyticParams(SolverParams):
 @register
 class Analytic(Solver):
     """Closed-form IK by subproblem decomposition: the solution nearest x0 (default the middle of the
-    limits); `branch_solutions` gives every branch in one kernel call (beekin.solve_all uses it)."""
+    limits; with a scene or self-collision checks, the collision-free one nearest it);
+    `branch_solutions` gives every branch in one kernel call (beekin.solve_all uses it)."""
 
     name = "analytic"
     Params = AnalyticParams
@@ -275,7 +276,7 @@ class Analytic(Solver):
 
     def search(self, problem, seed, x0):
         self._flange_pose(problem)  # refuses a position-only problem
-        if not has_flat_closed_form(problem.robot):
+        if problem.record.collision is not None or not has_flat_closed_form(problem.robot):
             return self._search_branches(problem, x0)
         geom = closed_form_geometry(problem)
         ref = _EMPTY if x0 is None else np.ascontiguousarray(x0, dtype=np.float64)
@@ -289,24 +290,36 @@ class Analytic(Solver):
         return rows[0, :6].copy(), f, k, 1, np.array([f]), ENDED_BUDGET
 
     def _search_branches(self, problem, x0):
-        """search() through branch_solutions (a chain solved backwards or by the 1-D search)."""
+        """search() through branch_solutions (a chain solved backwards or by the 1-D search, or a
+        problem with collision checks: every branch's clearance then comes from one compiled call,
+        and the answer is the collision-free branch nearest the reference, else the nearest branch,
+        which Solver._result reports as reached in collision; a 2 pi copy of a joint moves no link
+        off its branch's placement, so a branch's clearance holds for its every copy)."""
         sols = self.branch_solutions(problem)
         ref = 0.5 * (problem.lower + problem.upper) if x0 is None else np.asarray(x0, dtype=float)
         if len(sols) == 0:  # out of reach or outside the limits: report the reference, unsolved
             q = np.clip(ref, problem.lower, problem.upper)
             return q, problem.cost(q), 0, 1, np.array([problem.cost(q)]), ENDED_BUDGET
+        found = len(sols)
+        if problem.record.collision is not None:
+            free = problem.min_clearances(sols) >= problem.record.collision.margin
+            if free.any():
+                sols = np.ascontiguousarray(sols[free])
         q = np.empty(problem.robot.dof)
         nearest_branch(sols, len(sols), np.ascontiguousarray(ref, dtype=np.float64), problem.lower, problem.upper,
                        turn_joints(problem.robot), q)
         f = problem.cost(q)
-        return q, f, len(sols), 1, np.array([f]), ENDED_BUDGET
+        return q, f, found, 1, np.array([f]), ENDED_BUDGET
 
     def batch_search(self, problem, positions, rotations, seeds, x0=None):
         """Every target in one compiled prange call: the branch nearest the middle of the limits (as
         `solve` without x0), settled and FK-checked in the kernel; None (the per-target route) with a
-        start x0 (the branch nearest it) or for a closed form outside the entry kernels' families."""
-        if rotations is None or x0 is not None or not has_flat_closed_form(problem.robot):
-            return None  # the per-target route refuses a position-only target with the message
+        start x0 (the branch nearest it), with collision checks, or for a closed form outside the
+        entry kernels' families."""
+        if (rotations is None or x0 is not None or problem.record.collision is not None
+                or not has_flat_closed_form(problem.robot)):
+            return None  # the per-target route refuses a position-only target with the message, and
+            # with collision checks picks the collision-free branch of each target
         geom = closed_form_geometry(problem)
         m = len(positions)
         out = np.empty((m, 1, ROW_WIDTH))
