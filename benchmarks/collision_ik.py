@@ -293,11 +293,14 @@ def run_scenario(name, args, rng):
             p99, b99 = np.percentile(times[label], 99), np.percentile(times[mine], 99)
             ratio = b99 / p99 if np.isfinite(p99) else 0.0
             k = labels.index(label)
-            each = [np.percentile(runs[r, b], 99) / np.percentile(runs[r, k], 99) for r in range(args.repeats)]
+            each = []  # the same ratio within each repeat (the spread); "-" where the peer missed 99 %
+            for r in range(args.repeats):
+                mine_r, peer_r = np.percentile(runs[r, b], 99), np.percentile(runs[r, k], 99)
+                each.append(mine_r / peer_r if np.isfinite(peer_r) else np.nan)
             print(f"   {mine} time to 99% / {label} time to 99%: "
                   + (f"{ratio:.3f}" if np.isfinite(b99) else "beekin did not reach 99%")
                   + ("" if np.isfinite(p99) else f" (the peer did not reach 99% within {args.cap_ms:g} ms)")
-                  + f"; repeat by repeat: {' '.join(f'{v:.3f}' for v in each)}")
+                  + f"; repeat by repeat: {' '.join('-' if np.isnan(v) else f'{v:.3f}' for v in each)}")
     return times
 
 
