@@ -719,6 +719,10 @@ def test_scene_fast_path_sees_an_added_obstacle_and_a_pose_target():
     assert first.success and first.collision_free
     _, d = _independent_check(ARM, first.q, _board_scene(), 1e-6)
     assert d < 0.0  # this answer passes through the board added next
+    geometry = RobotGeometry.skeleton(robot, 0.03)  # shapes given without a check: nothing is checked
+    for _ in range(2):  # (the second call finds the template)
+        unchecked = beekin.solve(robot, target, seed=0, x0=[0.0, -1.2, 1.5, 0.0], geometry=geometry)
+        assert unchecked.success and unchecked.collision_free is None and unchecked.min_clearance is None
     scene.add_box(BOARD["center"], BOARD["size"], name="board")
     again = beekin.solve(robot, target, seed=0, x0=[0.0, -1.2, 1.5, 0.0], scene=scene)
     assert again.success and again.collision_free and again.closest_pair is not None

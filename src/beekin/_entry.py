@@ -361,8 +361,8 @@ def solve_scene_cached(engine: Solver, robot, position, rotation, x0, seed, scen
     if type(robot) is not Robot:
         robot = load_robot(robot)
     key, entry = _collision_template(robot, rotation, scene, self_collision, geometry, scalars)
-    if entry is None or not _is_plain_position(position):
-        return None
+    if entry is None or entry.problem.record.collision is None or not _is_plain_position(position):
+        return None  # (no record: geometry given without a scene or self_collision checks nothing)
     fields = (*entry.head, position, *entry.middle,
               entry.rotation if rotation is None else np.ascontiguousarray(rotation, dtype=np.float64), *entry.tail)
     if x0 is not None:

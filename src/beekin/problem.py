@@ -10,7 +10,7 @@ from typing import NamedTuple
 import numpy as np
 
 from ._kernels.objective import cost as _cost, pose_errors as _pose_errors
-from ._kernels.collision import clearances as _clearances, min_clearances_into as _min_clearances_into
+from ._kernels.collision import min_clearance as _min_clearance, min_clearances_into as _min_clearances_into
 from ._kernels.record import ProblemRecord, Secondary
 from ._kernels.rotation import rotation_defect
 from ._validate import MAX_POSITION
@@ -226,11 +226,10 @@ class IKProblem:
         if not (type(q) is np.ndarray and q.dtype == np.float64 and q.shape == (self.robot.dof,)
                 and q.flags.c_contiguous):  # (a settled answer needs no checks)
             q = as_joint_vector(self.robot, q)
-        d = _clearances(q, col, self.record.pre, self.record.joint_types)
-        if d.size == 0:
+        d, i = _min_clearance(q, col, self.record.pre, self.record.joint_types)  # (the minimum and its pair, one call)
+        if i < 0:
             return math.inf, None
-        i = int(d.argmin())
-        return float(d[i]), tuple(self.pair_names[i])
+        return float(d), tuple(self.pair_names[i])
 
     def min_clearances(self, qs) -> np.ndarray:
         """The smallest signed distance [m] over every checked pair at each row of qs (m, n) (one
