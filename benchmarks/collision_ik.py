@@ -7,6 +7,7 @@ collision-free (every answer checked with the same geometry), on the same target
     python benchmarks/collision_ik.py --pairs-only                       # [internal] clearance kernel
     python benchmarks/collision_ik.py --ablation --targets 100   # and [internal] the hybrid's collision measures
     python benchmarks/collision_ik.py --ablation-only --repeats 9 --targets 100   # [internal] those alone
+    python benchmarks/collision_ik.py --overhead --repeats 5 --targets 100   # beekin.solve's time outside the search
 
 Scenarios (margin 1 cm, self-collision on):
   puma-table   the PUMA 560 (capsules along its links, 5 cm) reaching under a table top;
@@ -217,6 +218,9 @@ def run_scenario(name, args, rng):
     if args.ablation_only:
         ablation(robot, poses, full, geometry, scene, tol, rot_tol, solved, args.repeats)
         return None
+    if args.overhead:
+        overhead(robot, poses, full, geometry, scene, tol, rot_tol, args.repeats)
+        return None
 
     cap = args.cap_ms * 1e-3
     ets = ets_of(robot)
@@ -302,6 +306,34 @@ def run_scenario(name, args, rng):
                   + ("" if np.isfinite(p99) else f" (the peer did not reach 99% within {args.cap_ms:g} ms)")
                   + f"; repeat by repeat: {' '.join('-' if np.isnan(v) else f'{v:.3f}' for v in each)}")
     return times
+
+
+def overhead(robot, poses, full, geometry, scene, tol, rot_tol, repeats):
+    """beekin.solve's time outside its compiled call: the wall time around beekin.solve less the
+    result's time_s, target after target with nothing run between the calls (unlike the
+    comparison, where the peers run between them), the target given as pose= and as position and
+    orientation; medians over the targets and `repeats` repeats."""
+    kw = dict(geometry=geometry, scene=scene, self_collision=True, tol=tol, rot_tol=rot_tol)
+    forms = {"pose=": lambda p: dict(pose=p)} if full else {}
+    forms["position, orientation"] = ((lambda p: dict(position=p[:3, 3].copy(), orientation=p[:3, :3].copy()))
+                                      if full else (lambda p: dict(position=p[:3, 3].copy())))
+    for form in forms.values():
+        beekin.solve(robot, **form(poses[0]), seed=0, **kw)
+    out = {label: ([], []) for label in forms}
+    for _ in range(repeats):
+        for i, pose in enumerate(poses):
+            for label, form in forms.items():
+                args = form(pose)
+                t0 = time.perf_counter()
+                res = beekin.solve(robot, **args, seed=i, **kw)
+                wall = time.perf_counter() - t0
+                out[label][0].append(wall)
+                out[label][1].append(res.time_s)
+    print("   beekin.solve back to back (nothing between the calls), medians over targets and repeats:")
+    for label, (wall, inner) in out.items():
+        wall, inner = np.array(wall), np.array(inner)
+        print(f"      target as {label:22s} wall {np.median(wall) * 1e3:.3f} ms, time_s {np.median(inner) * 1e3:.3f} ms,"
+              f" wall - time_s {np.median(wall - inner) * 1e6:.1f} us")
 
 
 def _has_closed_form(robot) -> bool:
@@ -480,6 +512,8 @@ def main() -> None:
     parser.add_argument("--ablation", action="store_true",
                         help="[internal] also run the hybrid kernel with its null-space clearing steered by central "
                              "differences of the penalty instead of the compiled gradient, interleaved, same targets")
+    parser.add_argument("--overhead", action="store_true",
+                        help="only beekin.solve's time outside its compiled call, calls back to back")
     parser.add_argument("--ablation-only", action="store_true",
                         help="[internal] the ablation alone (no peers, no beekin.solve timing)")
     args = parser.parse_args()
@@ -488,7 +522,8 @@ def main() -> None:
         rng = np.random.default_rng(args.seed)
         for name in (SCENARIOS if args.scenario == "all" else [args.scenario]):
             run_scenario(name, args, rng)
-    pair_throughput()
+    if args.pairs_only or not (args.overhead or args.ablation_only):
+        pair_throughput()
 
 
 if __name__ == "__main__":
