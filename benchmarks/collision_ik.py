@@ -6,6 +6,8 @@ collision-free (every answer checked with the same geometry), on the same target
     python benchmarks/collision_ik.py --scenario puma-shelf --targets 100
     python benchmarks/collision_ik.py --pairs-only                       # [internal] clearance kernel
     python benchmarks/collision_ik.py --ablation --targets 100   # and [internal] the hybrid's collision measures
+    python benchmarks/collision_ik.py --ablation-only --repeats 9 --targets 100   # [internal] those alone
+    python benchmarks/collision_ik.py --overhead --repeats 5 --targets 100   # beekin.solve's time outside the search
 
 Scenarios (margin 1 cm, self-collision on):
   puma-table   the PUMA 560 (capsules along its links, 5 cm) reaching under a table top;
@@ -16,10 +18,14 @@ Scenarios (margin 1 cm, self-collision on):
 Targets are full poses (--pose full, the default; TRAC-IK solves full poses only) or tool positions
 (--pose position) of random collision-free configurations in the scenario's region, kept only where
 the nearest unconstrained solution collides: beekin.solve without the scene (its descents start near
-the middle of the limits) returns a colliding answer. A solution is counted when it is within tol
+the middle of the limits) returns a colliding answer. Configurations are drawn uniformly, in blocks,
+up to --max-draws per scenario; the run says how many were drawn and how many targets it found (a
+scenario may give fewer than --targets: its figures are then over the targets found). A solution is counted when it is within tol
 (and rot_tol) by beekin's FK and every checked pair clears the margin. Each peer restarts from fresh
 uniform random configurations until it has one, up to --cap-ms per target; beekin.solve is called
-once per target (the hybrid's own restarts and colony). Reported per method: the share solved within
+once per target (the hybrid's own restarts and colony), and for arms with a closed form (the PUMA
+560) also with solver="analytic" (every branch checked for clearance, the collision-free one nearest
+the middle of the limits). Reported per method: the share solved within
 each per-target budget, the median time, and the time by which 99% of the targets are solved.
 Needs the `bench` extra (roboticstoolbox-python, pytracik, example-robot-data).
 """
@@ -180,21 +186,40 @@ def run_scenario(name, args, rng):
     def target_of(pose):
         return dict(pose=pose) if full else dict(position=pose[:3, 3])
 
-    # targets whose nearest unconstrained solution collides
+    # targets whose nearest unconstrained solution collides: uniform configurations (drawn in
+    # blocks, FK and clearance in one compiled call a block) whose tool lies in the region and
+    # which are collision-free themselves, kept when beekin.solve without the scene answers in collision
     poses = []
-    tries = 0
-    while len(poses) < args.targets and tries < 5000 * args.targets:
-        tries += 1
-        q = robot.lower + rng.random(robot.dof) * span
-        pose = beekin.fk(robot, q)
-        if not region(pose[:3, 3]) or check.clearance(q)[0] < margin:
-            continue
-        plain = beekin.solve(robot, **target_of(pose), seed=len(poses), tol=tol, rot_tol=rot_tol)
-        if plain.success and check.clearance(plain.q)[0] < margin:
-            poses.append(pose)
-    print(f"\n== {name} ({robot.name}, {robot.dof} joints, {args.pose} targets): {len(poses)} targets whose "
-          f"nearest unconstrained solution collides ({tries} configurations drawn)")
+    drawn = candidates = plain_solved = 0
+    while len(poses) < args.targets and drawn < args.max_draws:
+        qs = robot.lower + rng.random((min(20000, args.max_draws - drawn), robot.dof)) * span
+        drawn += len(qs)
+        frames = beekin.fk_batch(robot, qs)
+        inside = np.array([region(p) for p in frames[:, :3, 3]], dtype=bool)
+        free = np.zeros(len(qs), dtype=bool)
+        free[inside] = check.min_clearances(qs[inside]) >= margin
+        for pose in frames[free]:
+            if len(poses) >= args.targets:
+                break
+            candidates += 1
+            plain = beekin.solve(robot, **target_of(pose), seed=len(poses), tol=tol, rot_tol=rot_tol)
+            plain_solved += plain.success
+            if plain.success and check.clearance(plain.q)[0] < margin:
+                poses.append(pose)
+    print(f"\n== {name} ({robot.name}, {robot.dof} joints, {args.pose} targets): {len(poses)} targets "
+          f"(of {args.targets} asked) whose nearest unconstrained solution collides: {drawn} configurations "
+          f"drawn, {candidates} of them collision-free with the tool in the region tried, {plain_solved} of "
+          f"those solved without the scene, {len(poses)} of these in collision")
+    if len(poses) < args.targets:
+        print(f"   fewer targets than asked: the figures below are over {len(poses)} targets "
+              f"(raise --max-draws for more)")
     if not poses:
+        return None
+    if args.ablation_only:
+        ablation(robot, poses, full, geometry, scene, tol, rot_tol, solved, args.repeats)
+        return None
+    if args.overhead:
+        overhead(robot, poses, full, geometry, scene, tol, rot_tol, args.repeats)
         return None
 
     cap = args.cap_ms * 1e-3
@@ -222,7 +247,13 @@ def run_scenario(name, args, rng):
         return np.inf
 
     beekin.solve(robot, **target_of(poses[0]), geometry=geometry, scene=scene, self_collision=True, seed=0)  # compile
-    labels = ["beekin.solve (wall)", "beekin.solve (time_s)", *peers]
+    closed_form = full and _has_closed_form(robot)
+    if closed_form:  # every closed-form branch checked for clearance, the collision-free one nearest the middle
+        beekin.solve(robot, **target_of(poses[0]), geometry=geometry, scene=scene, self_collision=True,
+                     solver="analytic")
+    labels = ["beekin.solve (wall)", "beekin.solve (time_s)", *(["beekin analytic (wall)"] if closed_form else []),
+              *peers]
+    first_peer = labels.index(next(iter(peers)))
     runs = np.empty((args.repeats, len(labels), len(poses)))
     for rep in range(args.repeats):  # interleaved: every method on target i before target i + 1
         for i, pose in enumerate(poses):
@@ -233,8 +264,14 @@ def run_scenario(name, args, rng):
             ok = res.success and solved(res.q, pose)
             runs[rep, 0, i] = wall if ok else np.inf
             runs[rep, 1, i] = res.time_s if ok else np.inf
+            if closed_form:
+                t0 = time.perf_counter()
+                res = beekin.solve(robot, **target_of(pose), geometry=geometry, scene=scene, self_collision=True,
+                                   solver="analytic", tol=tol, rot_tol=rot_tol)
+                wall = time.perf_counter() - t0
+                runs[rep, 2, i] = wall if (res.success and solved(res.q, pose)) else np.inf
             for k, once in enumerate(peers.values()):
-                runs[rep, 2 + k, i] = restarts(once, pose)
+                runs[rep, first_peer + k, i] = restarts(once, pose)
     # per target, the median over the repeats (beekin's answer is the same each time: only its time varies)
     times = dict(zip(labels, np.median(runs, axis=0)))
     print(f"   per-target times: median of {args.repeats} interleaved repeats")
@@ -252,14 +289,62 @@ def run_scenario(name, args, rng):
         med = f"{np.median(t) * 1e3:.3f} ms" if np.isfinite(np.median(t)) else "inf"
         print(f"   {label:24s} {len(finite) / len(t):6.1%}  {med:10s} {at99(t):10s} "
               + "  ".join(f"{np.mean(t <= b * 1e-3):7.1%}" for b in BUDGETS_MS))
-    bee = times["beekin.solve (wall)"]
-    for label in peers:
-        p99, b99 = np.percentile(times[label], 99), np.percentile(bee, 99)
-        ratio = b99 / p99 if np.isfinite(p99) else 0.0
-        print(f"   beekin time to 99% / {label} time to 99%: "
-              + (f"{ratio:.3f}" if np.isfinite(b99) else "beekin did not reach 99%")
-              + ("" if np.isfinite(p99) else f" (the peer did not reach 99% within {args.cap_ms:g} ms)"))
+    for mine in ("beekin.solve (wall)", "beekin analytic (wall)"):
+        if mine not in times:
+            continue
+        b = labels.index(mine)
+        for label in peers:
+            p99, b99 = np.percentile(times[label], 99), np.percentile(times[mine], 99)
+            ratio = b99 / p99 if np.isfinite(p99) else 0.0
+            k = labels.index(label)
+            each = []  # the same ratio within each repeat (the spread); "-" where the peer missed 99 %
+            for r in range(args.repeats):
+                mine_r, peer_r = np.percentile(runs[r, b], 99), np.percentile(runs[r, k], 99)
+                each.append(mine_r / peer_r if np.isfinite(peer_r) else np.nan)
+            print(f"   {mine} time to 99% / {label} time to 99%: "
+                  + (f"{ratio:.3f}" if np.isfinite(b99) else "beekin did not reach 99%")
+                  + ("" if np.isfinite(p99) else f" (the peer did not reach 99% within {args.cap_ms:g} ms)")
+                  + f"; repeat by repeat: {' '.join('-' if np.isnan(v) else f'{v:.3f}' for v in each)}")
     return times
+
+
+def overhead(robot, poses, full, geometry, scene, tol, rot_tol, repeats):
+    """beekin.solve's time outside its compiled call: the wall time around beekin.solve less the
+    result's time_s, target after target with nothing run between the calls (unlike the
+    comparison, where the peers run between them), the target given as pose= and as position and
+    orientation; medians over the targets and `repeats` repeats."""
+    kw = dict(geometry=geometry, scene=scene, self_collision=True, tol=tol, rot_tol=rot_tol)
+    forms = {"pose=": lambda p: dict(pose=p)} if full else {}
+    forms["position, orientation"] = ((lambda p: dict(position=p[:3, 3].copy(), orientation=p[:3, :3].copy()))
+                                      if full else (lambda p: dict(position=p[:3, 3].copy())))
+    for form in forms.values():
+        beekin.solve(robot, **form(poses[0]), seed=0, **kw)
+    out = {label: ([], []) for label in forms}
+    for _ in range(repeats):
+        for i, pose in enumerate(poses):
+            for label, form in forms.items():
+                args = form(pose)
+                t0 = time.perf_counter()
+                res = beekin.solve(robot, **args, seed=i, **kw)
+                wall = time.perf_counter() - t0
+                out[label][0].append(wall)
+                out[label][1].append(res.time_s)
+    print("   beekin.solve back to back (nothing between the calls), medians over targets and repeats:")
+    for label, (wall, inner) in out.items():
+        wall, inner = np.array(wall), np.array(inner)
+        print(f"      target as {label:22s} wall {np.median(wall) * 1e3:.3f} ms, time_s {np.median(inner) * 1e3:.3f} ms,"
+              f" wall - time_s {np.median(wall - inner) * 1e6:.1f} us")
+
+
+def _has_closed_form(robot) -> bool:
+    """True when beekin's closed form solves the robot's chain (solver="analytic")."""
+    from beekin.kinematics.decompose import decompose
+
+    try:
+        decompose(robot)
+    except Exception:
+        return False
+    return True
 
 
 def _variant(dispatcher, **replace):
@@ -418,6 +503,8 @@ def main() -> None:
     parser.add_argument("--rot-tol", type=float, default=1e-6, help="orientation tolerance [rad] (full poses)")
     parser.add_argument("--cap-ms", type=float, default=50.0, help="a peer's restarts stop after this long per target")
     parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--max-draws", type=int, default=3_000_000,
+                        help="random configurations drawn per scenario at most, looking for targets")
     parser.add_argument("--repeats", type=int, default=3, help="interleaved repeats; each target's median time is used")
     parser.add_argument("--scenario", choices=("all", *SCENARIOS), default="all")
     parser.add_argument("--pose", choices=("full", "position"), default="full")
@@ -425,13 +512,18 @@ def main() -> None:
     parser.add_argument("--ablation", action="store_true",
                         help="[internal] also run the hybrid kernel with its null-space clearing steered by central "
                              "differences of the penalty instead of the compiled gradient, interleaved, same targets")
+    parser.add_argument("--overhead", action="store_true",
+                        help="only beekin.solve's time outside its compiled call, calls back to back")
+    parser.add_argument("--ablation-only", action="store_true",
+                        help="[internal] the ablation alone (no peers, no beekin.solve timing)")
     args = parser.parse_args()
     warnings.filterwarnings("ignore", category=DeprecationWarning)
     if not args.pairs_only:
         rng = np.random.default_rng(args.seed)
         for name in (SCENARIOS if args.scenario == "all" else [args.scenario]):
             run_scenario(name, args, rng)
-    pair_throughput()
+    if args.pairs_only or not (args.overhead or args.ablation_only):
+        pair_throughput()
 
 
 if __name__ == "__main__":
