@@ -32,6 +32,7 @@ from .base import Solver, register
 from .parameters import SolverParams
 
 _REACHED = "target reached within the tolerance"
+_CONVERGED, _MISSED = Status.CONVERGED, Status.MAX_ITERATIONS
 CHECK_TOL = 1e-10  # [m and -] largest entry-wise FK residual of a returned solution
 
 
@@ -238,9 +239,9 @@ class _Deferred:
         if self.name in _CORE:  # the fields most callers read, set together (one call, not one per field)
             pe, re, f = _errors(src)
             ok = pe <= src[5] and re <= src[6]
-            for name, value in (("q", _q(src)), ("fun", f), ("position_error", pe), ("orientation_error", re),
-                                ("success", ok), ("status", Status.CONVERGED if ok else Status.MAX_ITERATIONS)):
-                d.setdefault(name, value)  # (two threads reading at once keep one value)
+            # (two threads reading at once write equal values: the same floats, views of one array)
+            d.update(q=_q(src), fun=f, position_error=pe, orientation_error=re, success=ok,
+                     status=_CONVERGED if ok else _MISSED)
             return d[self.name]
         return d.setdefault(self.name, self.make(src))
 
