@@ -1,4 +1,6 @@
-"""Shared fixtures: the paper's PUMA 560 and random configurations within its limits."""
+"""Shared fixtures and helpers: the paper's PUMA 560, random configurations within a robot's limits,
+Pinocchio frame poses, example-robot-data's folder, and the study database / process lookups of
+the Ctrl-C tests."""
 
 import numpy as np
 import pytest
@@ -52,3 +54,16 @@ def child_processes(pid: int) -> list[int]:
             return [int(x) for x in fh.read().split()]
     except OSError:
         return []
+
+
+def example_robots_dir():
+    """The folder of example-robot-data's robot files (a test-only reference); skips the test where
+    the package is not installed."""
+    from importlib import metadata
+    from pathlib import Path
+
+    try:
+        dist = metadata.distribution("example-robot-data")
+    except metadata.PackageNotFoundError:
+        pytest.skip("example-robot-data is not installed (test extra)")
+    return Path(dist.locate_file("cmeel.prefix/share/example-robot-data/robots"))

@@ -3,7 +3,6 @@ DOF of its own. FK against Pinocchio (which models mimic joints) on a hand-writt
 gripper finger chain of example-robot-data, the Jacobian against finite differences of FK, MJCF joint
 equalities against MuJoCo's own constraint residual, IK round trips through every entry point, errors."""
 
-from importlib import metadata
 from pathlib import Path
 
 import numpy as np
@@ -14,7 +13,7 @@ import beekin
 from beekin.kinematics.jacobian import jacobian
 from beekin.exceptions import InvalidInputError, RobotModelError
 
-from conftest import pinocchio_frame_pose, random_configurations
+from conftest import example_robots_dir, pinocchio_frame_pose, random_configurations
 
 DATA = Path(__file__).parent / "data"
 ARM = DATA / "mimic_arm.urdf"
@@ -58,18 +57,10 @@ def test_fk_matches_pinocchio_mimic_joints(arm, tmp_path):
                                rtol=0, atol=1e-12)
 
 
-def _robots_dir() -> Path:
-    try:
-        dist = metadata.distribution("example-robot-data")
-    except metadata.PackageNotFoundError:
-        pytest.skip("example-robot-data is not installed (test extra)")
-    return Path(dist.locate_file("cmeel.prefix/share/example-robot-data/robots"))
-
-
 def test_pr2_finger_tip_chain_matches_pinocchio():
     """The PR2's r_gripper_l_finger_tip_joint mimics r_gripper_l_finger_joint, both in the chain."""
     pin = pytest.importorskip("pinocchio")
-    path = _robots_dir() / "pr2_description/urdf/pr2.urdf"
+    path = example_robots_dir() / "pr2_description/urdf/pr2.urdf"
     robot = beekin.load_robot(f"{path}:base_footprint:r_gripper_l_finger_tip_link")
     assert robot.dof == 9 and len(robot.joint_types) == 10
     assert robot.joint_names[-1] == "r_gripper_l_finger_joint"
@@ -158,7 +149,7 @@ def test_analytic_solver_and_collision_checks_refuse_a_mimic_chain(arm):
 
 def test_leader_outside_the_chain_names_both_joints_and_the_line():
     # panda_finger_joint2 (right finger) mimics panda_finger_joint1, on the left finger's branch
-    path = _robots_dir() / "panda_description/urdf/panda.urdf"
+    path = example_robots_dir() / "panda_description/urdf/panda.urdf"
     with pytest.raises(RobotModelError, match=r"panda.urdf: line \d+: joint 'panda_finger_joint2' mimics joint "
                                               r"'panda_finger_joint1', which is not a moving joint of the chain"):
         beekin.load_robot(f"{path}:panda_link0:panda_rightfinger")

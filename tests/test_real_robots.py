@@ -5,8 +5,6 @@ Baxter, PR2, TIAGo Pro), a second arm, a head, wheels, and for TIAGo a floating 
 added above its base (a mobile manipulator as a simulator sees it).
 """
 
-from importlib import metadata
-from pathlib import Path
 
 import numpy as np
 import pytest
@@ -14,17 +12,9 @@ import pytest
 import beekin
 from beekin.exceptions import RobotModelError
 
-from conftest import pinocchio_frame_pose, random_configurations
+from conftest import example_robots_dir, pinocchio_frame_pose, random_configurations
 
 pin = pytest.importorskip("pinocchio")
-
-
-def _robots_dir() -> Path:
-    try:
-        dist = metadata.distribution("example-robot-data")
-    except metadata.PackageNotFoundError:
-        pytest.skip("example-robot-data is not installed (test extra)")
-    return Path(dist.locate_file("cmeel.prefix/share/example-robot-data/robots"))
 
 
 ROBOTS = {  # id: (file below robots/, base link, tip link, expected dof)
@@ -54,7 +44,7 @@ def _check_against_pinocchio(robot, path, base, tip, count=30, seed=0):
 @pytest.mark.parametrize("which", sorted(ROBOTS))
 def test_real_urdf_chain_matches_pinocchio(which):
     rel, base, tip, dof = ROBOTS[which]
-    path = _robots_dir() / rel
+    path = example_robots_dir() / rel
     robot = beekin.load_robot(f"{path}:{base}:{tip}")
     assert robot.dof == dof
     model = pin.buildModelFromUrdf(str(path))
@@ -67,7 +57,7 @@ def test_real_urdf_chain_matches_pinocchio(which):
 
 
 def test_panda_default_chain_names_the_finger_branch():
-    path = _robots_dir() / "panda_description/urdf/panda.urdf"
+    path = example_robots_dir() / "panda_description/urdf/panda.urdf"
     with pytest.raises(RobotModelError, match=r"panda.urdf: the tree branches at link 'panda_hand' into 2 moving "
                                               r"parts \(panda_leftfinger, panda_rightfinger\)"):
         beekin.load_robot(str(path))
@@ -75,7 +65,7 @@ def test_panda_default_chain_names_the_finger_branch():
 
 
 def test_mimic_finger_whose_leader_is_on_the_other_finger_is_refused():
-    path = _robots_dir() / "panda_description/urdf/panda.urdf"
+    path = example_robots_dir() / "panda_description/urdf/panda.urdf"
     with pytest.raises(RobotModelError, match=r"panda.urdf: line \d+: joint 'panda_finger_joint2' mimics joint "
                                               r"'panda_finger_joint1', which is not a moving joint of the chain"):
         beekin.load_robot(f"{path}:panda_link0:panda_rightfinger")
@@ -83,7 +73,7 @@ def test_mimic_finger_whose_leader_is_on_the_other_finger_is_refused():
 
 @pytest.mark.parametrize("kind", ["floating", "planar"])
 def test_mobile_manipulator_with_a_moving_base_above_the_chain(tmp_path, kind):
-    original = _robots_dir() / ROBOTS["tiago"][0]
+    original = example_robots_dir() / ROBOTS["tiago"][0]
     text = original.read_text()
     head_end = text.index(">", text.index("<robot")) + 1
     extra = (f'<link name="world"/><joint name="mobile_base" type="{kind}">'
@@ -101,7 +91,7 @@ def test_mobile_manipulator_with_a_moving_base_above_the_chain(tmp_path, kind):
 @pytest.mark.parametrize("which", ["panda", "ur5", "baxter_left", "tiago"])
 def test_solve_round_trips_on_real_arms(which):
     rel, base, tip, _ = ROBOTS[which]
-    robot = beekin.load_robot(f"{_robots_dir() / rel}:{base}:{tip}")
+    robot = beekin.load_robot(f"{example_robots_dir() / rel}:{base}:{tip}")
     for k, q in enumerate(random_configurations(robot, 2, seed=11)):
         target = beekin.fk(robot, q)[:3, 3]
         result = beekin.solve(robot, target, seed=k)
