@@ -126,7 +126,8 @@ class Hybrid(Solver):
 
     @functools.cached_property
     def _templates(self) -> dict:
-        """IKProblem template -> what solve_fields needs of it (see _template_constants)."""
+        """IKProblem template -> what solve_fields and solve_scene_fields need of it (see
+        _template_constants)."""
         return {}
 
     def _template_constants(self, template) -> tuple:
@@ -157,21 +158,12 @@ class Hybrid(Solver):
         or self_collision, _entry.solve_scene_cached): `fields` the retargeted record's plain fields,
         the seed as solve_fields takes it; the search, settling, FK and clearance re-checks of the
         answer in one compiled call."""
-        self.warm_up(template)
+        constants = self._templates.get(template)
+        if constants is None:
+            constants = self._template_constants(template)
         _, fun, nfev, nit, history, ended, checked, elapsed = self._checked_clear(template, fields, seed_words, seed,
                                                                                    True, x0)
-        return self._result(template, None, fun, nfev, nit, history, ended, elapsed, checked,
-                            self._scene_base(template))
-
-    def _scene_base(self, template) -> dict:
-        """_result_base(template), built once per template (kept for at most 256 templates)."""
-        known = self.__dict__.setdefault("_scene_templates", {})
-        base = known.get(template)
-        if base is None:
-            if len(known) >= 256:
-                known.clear()
-            base = known[template] = self._result_base(template)
-        return base
+        return self._result(template, None, fun, nfev, nit, history, ended, elapsed, checked, constants[4])
 
     def search(self, problem, seed, x0):
         start = np.empty(0) if x0 is None else np.ascontiguousarray(x0, dtype=np.float64)
