@@ -1,6 +1,7 @@
 """Options the API takes, on every command that can use them: --xacro-arg on compare and study,
 --q0 / --q-ref on solve-batch, one --seed; and robot files with bad content exit 2 with one line."""
 
+import csv
 import json
 from pathlib import Path
 
@@ -59,7 +60,8 @@ def test_solve_batch_q0_and_q_ref_are_those_of_the_api(tmp_path, capsys):
     q_ref = np.zeros(6)
     assert main(["solve-batch", "puma560", "--targets", str(src), "--out", str(out), "--seed", "7", "--json",
                  "--q0", *map(str, q0), "--q-ref", *map(str, q_ref), "--posture-weight", "0.01"]) == 0
-    table = pd.read_csv(out, float_precision="round_trip")[list(puma.joint_names)].to_numpy()
+    with open(out, newline="") as fh:  # Python's float() reads the written decimals back exactly
+        table = np.array([[float(row[name]) for name in puma.joint_names] for row in csv.DictReader(fh)])
     positions = read_targets(str(src)).positions  # as the command read them (the CSV's decimals)
     api = beekin.solve_batch(puma, positions, seed=7, x0=q0, q_ref=q_ref, posture_weight=0.01)
     np.testing.assert_array_equal(table, api.q)
