@@ -8,7 +8,7 @@ from beekin.problem import IKProblem
 from beekin.solvers import get_solver
 from beekin.solvers.analytic import puma_solutions
 
-from conftest import random_configurations
+from conftest import eaik_robot, example_robots_dir, random_configurations
 
 # A generic pose: all 8 branches lie within the paper's limits.
 GENERIC = np.array([2.1, -1.9, 3.5, 1.8, 1.4, -3.5])
@@ -137,34 +137,19 @@ def test_cli_solve_all_prints_a_json_list(capsys):
 
 # ---- the decomposition on other arms, against EAIK (Ostermeier et al.), a test-only reference ----
 
-from importlib import metadata  # noqa: E402
-from pathlib import Path  # noqa: E402
 
-from beekin.kinematics.decompose import decompose, joint_lines, turn_joints  # noqa: E402
+from beekin.kinematics.decompose import decompose, turn_joints  # noqa: E402
 from beekin.solvers.analytic import closed_form_solutions  # noqa: E402
 
 
 def _ur5_urdf():
-    try:
-        dist = metadata.distribution("example-robot-data")
-    except metadata.PackageNotFoundError:
-        pytest.skip("example-robot-data is not installed (test extra)")
-    path = Path(dist.locate_file("cmeel.prefix/share/example-robot-data/robots/ur_description/urdf/ur5_robot.urdf"))
+    path = example_robots_dir() / "ur_description/urdf/ur5_robot.urdf"
     return beekin.load_robot(path, base_link="base_link", tip_link="tool0")
 
 
 def _eaik_branches(robot, T):
     """EAIK's exact solutions (k, 6) of T (4, 4), moved into the limits (branches outside dropped)."""
-    eaik = pytest.importorskip("eaik.IK_Homogeneous")
-    axes, points, tool = joint_lines(robot)
-    frames = []
-    for h, p in zip(axes, points):  # any frame whose z is the joint axis, at a point on it
-        x = np.cross(h, [1.0, 0, 0] if abs(h[0]) < 0.9 else [0, 1.0, 0])
-        x /= np.linalg.norm(x)
-        F = np.eye(4)
-        F[:3, 0], F[:3, 1], F[:3, 2], F[:3, 3] = x, np.cross(h, x), h, p
-        frames.append(F)
-    ref = eaik.HomogeneousRobot(np.array(frames + [tool]))
+    ref = eaik_robot(robot)
     sol = ref.IK(T)
     out = []
     for q, ls in zip(np.atleast_2d(sol.Q), np.atleast_1d(sol.is_LS)):

@@ -10,8 +10,10 @@ from scipy.optimize import least_squares
 import beekin
 from beekin._kernels.subproblems import sp5, sp6, two_angle_system
 from beekin.exceptions import RobotModelError
-from beekin.kinematics.decompose import decompose, joint_lines
+from beekin.kinematics.decompose import decompose
 from beekin.solvers.analytic import closed_form_solutions
+
+from conftest import eaik_robot
 
 
 def rot(k, t):
@@ -222,16 +224,7 @@ def _unique(a, tol=1e-6):
 def _eaik_solutions(robot, T):
     """EAIK's solutions (k, 6) of T that reproduce it by FK (its is_LS flag is not used: it marks
     exact SP5 solutions as least squares), moved into the limits, distinct."""
-    eaik = pytest.importorskip("eaik.IK_Homogeneous")
-    axes, points, tool = joint_lines(robot)
-    frames = []
-    for h, p in zip(axes, points):
-        x = np.cross(h, [1.0, 0, 0] if abs(h[0]) < 0.9 else [0, 1.0, 0])
-        x /= np.linalg.norm(x)
-        F = np.eye(4)
-        F[:3, 0], F[:3, 1], F[:3, 2], F[:3, 3] = x, np.cross(h, x), h, p
-        frames.append(F)
-    ref = eaik.HomogeneousRobot(np.array(frames + [tool]))
+    ref = eaik_robot(robot)
     out = []
     for q in np.atleast_2d(ref.IK(T).Q):
         q = (q - robot.lower) % (2 * np.pi) + robot.lower
