@@ -27,10 +27,10 @@ import time
 import numpy as np
 
 import beekin
-from beekin._kernels.analytic_batch import ROW_WIDTH, solve_pose
+from beekin._kernels.analytic_batch import ROW_WIDTH, solve_pose  # internal: the kernel column only
 from beekin.kinematics.decompose import decompose, joint_lines
-from beekin.problem import IKProblem
-from beekin.solvers.analytic import ROWS_SHAPE, closed_form_geometry
+from beekin.problem import IKProblem  # internal: the kernel column only
+from beekin.solvers.analytic import ROWS_SHAPE, closed_form_geometry  # internal: the kernel column only
 
 TARGETS = {"solve_us": 15.0, "solve_all_us": 15.0, "solve_all_geo_us": 20.0, "max_err": 1e-10,
            "batch_per_s": 200_000.0}

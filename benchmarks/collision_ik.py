@@ -41,7 +41,7 @@ import warnings
 import numpy as np
 
 import beekin
-from beekin.problem import IKProblem
+from beekin.problem import IKProblem  # the peers' answers re-checked with the same geometry; the --ablation figures (internal)
 
 BUDGETS_MS = (0.5, 1.0, 2.0, 5.0, 20.0)
 

@@ -25,6 +25,8 @@ import numpy as np
 import beekin
 from analytic_speed import eaik_robot, robot_by_name
 from beekin.kinematics.decompose import decompose_frames, joint_frames
+from beekin.solvers.analytic import branch_solutions  # internal: the kernel column only
+from beekin.solvers.redundant import locked_all, sweep_values  # internal: the classify column only
 
 # axes 5 and 6 meet, nothing else (modified D-H: alpha, a, d [rad, m]): the 1-D search family
 SEARCH_ARM = [(0.0, 0.0, 0.3), (-1.2, 0.15, 0.05), (0.9, 0.4, -0.1), (1.1, 0.1, 0.35), (-1.3, 0.12, 0.2),
@@ -39,8 +41,6 @@ def load(name):
         tool[2, 3] = 0.08
         return beekin.from_dh(SEARCH_ARM, tool=tool, name=name)
     return robot_by_name(name)
-from beekin.solvers.analytic import branch_solutions
-from beekin.solvers.redundant import locked_all, sweep_values
 
 
 def _median_us(times):

@@ -22,7 +22,7 @@ import numpy as np
 
 import beekin
 from beekin._kernels.lm import lm_descend, make_workspace  # internal: the `descents` measurement only
-from beekin.solvers.hybrid import HybridParams
+from beekin.solvers.hybrid import HybridParams  # the ablation's settings (internal figures)
 
 
 def problems(args):

@@ -24,12 +24,12 @@ import time
 import numpy as np
 
 import beekin
-from beekin._kernels.multistart import distinct_rows
+from beekin._kernels.multistart import distinct_rows  # internal: the ground truth only
 from beekin.exceptions import RobotModelError
 from beekin.kinematics.decompose import decompose
-from beekin.multi import _spread_joints
-from beekin.problem import IKProblem
-from beekin.solvers import get_solver
+from beekin.multi import _spread_joints  # internal: the ground truth only
+from beekin.problem import IKProblem  # internal: the ground truth only
+from beekin.solvers import get_solver  # internal: the ground truth only
 
 TARGET_COVERAGE = 0.99
 TARGET_MS = 5.0
