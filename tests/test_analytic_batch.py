@@ -241,7 +241,9 @@ def test_fast_path_results_read_print_copy_and_pickle_as_the_general_routes(tol)
     general = solve_all(robot, p, orientation=R, solver="analytic", tol=tol, tool=np.zeros(3))  # no fast path
     assert fast[0].message == general[0].message  # read first, before any other field
     assert [r.success for r in fast] == [r.success for r in general] and fast[0].success == (tol > 1e-20)
-    assert vars(fast).keys() == vars(general).keys() and fast.branch == general.branch
+    for name in ("branch", "complete", "warning", "sweep", "sample", "starts"):
+        assert getattr(fast, name) == getattr(general, name), name
+    assert [c.shape for c in fast.copies] == [c.shape for c in general.copies]
     for a, b in zip(fast, general):
         assert isinstance(a, beekin.IKResult)
         da, db = a.to_dict(history=True), b.to_dict(history=True)

@@ -403,7 +403,6 @@ def _retargeted(template: IKProblem, position: np.ndarray, rotation: np.ndarray 
 # a target the kernel refuses, a pose without a branch) returns None and takes the general route,
 # which gives the same answer (or the error message).
 _ANALYTIC: dict = {}
-_FOUR_FLOATS = (float,) * 4
 
 
 def _analytic_entry(robot, position, orientation, scalars):
@@ -430,7 +429,9 @@ def _analytic_entry(robot, position, orientation, scalars):
 
 def _analytic_inputs(robot, position, orientation, x0, seed, scalars):
     """(entry, position, rotation, x0 or None) ready for the kernel, or None (general route)."""
-    if type(position) is not np.ndarray or type(orientation) is not np.ndarray or tuple(map(type, scalars)) != _FOUR_FLOATS:
+    tol, rot_tol, orientation_weight, position_weight = scalars
+    if (type(position) is not np.ndarray or type(orientation) is not np.ndarray or type(tol) is not float
+            or type(rot_tol) is not float or type(orientation_weight) is not float or type(position_weight) is not float):
         return None
     if (position.dtype is not _FLOAT64 or position.shape != (3,) or orientation.dtype is not _FLOAT64
             or orientation.shape != (3, 3)):

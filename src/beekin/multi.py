@@ -56,9 +56,11 @@ class Solutions(list):
         number of LM descents it ran (from SPREAD_FIRST up to solve_all's `starts`).
     """
 
+    __slots__ = ("starts", "sweep", "sample", "_copies", "_robot", "branch", "complete", "warning")
+
     def __init__(self, results=(), copies=None, branch=(), complete=False, warning=None, robot=None, sweep=None,
                  sample=(), starts=None):
-        super().__init__(results)
+        list.__init__(self, results)
         self.starts = starts
         self.sweep = sweep
         self.sample = list(sample)
@@ -401,7 +403,7 @@ def _analytic_all(robot, position, orientation, x0, seed, max_solutions, tol, ro
         warning = f"max_solutions={max_solutions} reached: {len(rows) - max_solutions} more branches not listed"
         rows = rows[:max_solutions]
     kept = results_of_rows(rows, elapsed, robot.name, tol, rot_tol)
-    return Solutions(kept, None, range(len(kept)), complete=warning is None, warning=warning, robot=robot)
+    return Solutions(kept, None, range(len(kept)), warning is None, warning, robot)  # (positional: a faster call)
 
 
 def _swept(problem, free_joint, samples, seed, max_solutions) -> Solutions:

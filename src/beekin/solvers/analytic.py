@@ -19,7 +19,7 @@ import numpy as np
 
 from .._kernels.analytic import MAX_BRANCHES, nearest_branch, settle_branches
 from .._kernels.analytic_geo import FAMILY_TWO_INTERSECTING_SEARCH, MAX_SEARCH_BRANCHES, search_ik_kernel
-from .._kernels.analytic_batch import (COL_COPIES, COL_FUN, COL_POS, COL_ROT, ROW_WIDTH, family_branches,
+from .._kernels.analytic_batch import (COL_COPIES, COL_FUN, COL_POS, COL_ROT, N, ROW_WIDTH, family_branches,
                                        gather_branches, pack_geometry, solve_many, solve_pose)
 from .._kernels.record import ENDED_BUDGET
 from .._validate import MAX_POSITION
@@ -147,24 +147,22 @@ def _miss(pe: float, re, tol: float, rot_tol) -> str:
             else f"orientation error {re:.3g} rad exceeds rot_tol {rot_tol:g} rad")
 
 
-# The fields of a fast-path result, each computed from its kernel row when first read. A result's
-# source, "_make" in its __dict__: (rows (k, ROW_WIDTH), i, nfev, time_s [s], robot name, tol,
-# rot_tol, solve_all, shared) (solve_all: True for a solve_all entry, False for beekin.solve's
-# answer, whose message differs; shared: a list [errors, angles] the entries of one call share:
-# the rows' (position error, orientation error, objective) as floats and a copy of their angles,
-# each taken on the first read that needs it).
+# The fields of beekin.solve's fast-path result, each computed from its kernel row when first read.
+# The result's source, "_make" in its __dict__: (rows (1, ROW_WIDTH), nfev, time_s [s], robot name,
+# tol, rot_tol, shared) (shared: a list [errors, angles]: the row's (position error, orientation
+# error, objective) as floats and a copy of its angles, each taken on the first read that needs it).
 def _errors(src):
-    shared = src[8]
+    shared = src[6]
     if shared[0] is None:
-        shared[0] = src[0][:, COL_POS:COL_FUN + 1].tolist()
-    return shared[0][src[1]]
+        shared[0] = src[0][0, COL_POS:COL_FUN + 1].tolist()
+    return shared[0]
 
 
 def _q(src):
-    shared = src[8]
+    shared = src[6]
     if shared[1] is None:
-        shared[1] = src[0][:, :6].copy()
-    return shared[1][src[1]]
+        shared[1] = src[0][0, :N].copy()
+    return shared[1]
 
 
 def _pe(src):
@@ -181,16 +179,14 @@ def _fun(src):
 
 def _ok(src):
     pe, re, _ = _errors(src)
-    return pe <= src[5] and re <= src[6]
+    return pe <= src[4] and re <= src[5]
 
 
 def _message(src):
     if _ok(src):
         return _REACHED
     pe, re, _ = _errors(src)
-    if src[7]:
-        return f"closed-form branch misses the tolerance: position error {pe:.3g} m, orientation error {re:.3g} rad"
-    return f"budget exhausted after 1 cycles: {_miss(pe, re, src[5], src[6])}"
+    return f"budget exhausted after 1 cycles: {_miss(pe, re, src[4], src[5])}"
 
 
 _FIELDS = {
@@ -201,15 +197,15 @@ _FIELDS = {
     "success": _ok,
     "status": lambda src: Status.CONVERGED if _ok(src) else Status.MAX_ITERATIONS,
     "message": _message,
-    "nfev": lambda src: src[2],
+    "nfev": lambda src: src[1],
     "nit": lambda src: 1,
-    "time_s": lambda src: src[3],
+    "time_s": lambda src: src[2],
     "solver": lambda src: "analytic",
     "params": lambda src: {},
     "history": lambda src: np.array([_fun(src)]),
-    "robot": lambda src: src[4],
-    "tol": lambda src: src[5],
-    "rot_tol": lambda src: src[6],
+    "robot": lambda src: src[3],
+    "tol": lambda src: src[4],
+    "rot_tol": lambda src: src[5],
     "min_clearance": lambda src: None,
     "collision_free": lambda src: None,
     "closest_pair": lambda src: None,
@@ -238,18 +234,17 @@ class _Deferred:
             raise AttributeError(self.name)
         if self.name in _CORE:  # the fields most callers read, set together (one call, not one per field)
             pe, re, f = _errors(src)
-            ok = pe <= src[5] and re <= src[6]
-            # (two threads reading at once write equal values: the same floats, views of one array)
+            ok = pe <= src[4] and re <= src[5]
+            # (two threads reading at once write equal values: the same floats, one array)
             d.update(q=_q(src), fun=f, position_error=pe, orientation_error=re, success=ok,
                      status=_CONVERGED if ok else _MISSED)
             return d[self.name]
         return d.setdefault(self.name, self.make(src))
 
 
-def _fill(obj) -> None:
-    """Every field of a _RowResult computed (for printing, copying, pickling)."""
-    for name in IKResult.__dataclass_fields__:
-        getattr(obj, name)
+def _every_field(obj) -> dict:
+    """Every field of a fast-path result, by name (each computed if not yet)."""
+    return {name: getattr(obj, name) for name in IKResult.__dataclass_fields__}
 
 
 def _rebuilt(fields: dict) -> IKResult:
@@ -257,23 +252,71 @@ def _rebuilt(fields: dict) -> IKResult:
 
 
 class _RowResult(IKResult):
-    """An IKResult of the closed form's fast path whose fields are computed from its kernel row when
-    first read (building 19 fields per branch in Python cost more than the closed form itself; most
-    callers read a few fields of a few entries). Every value is the kernel's: the row's settled
-    angles and their FK-checked errors. It reads, prints, copies and pickles as an IKResult (a
-    copy or a pickle is a plain IKResult)."""
+    """beekin.solve's IKResult on the closed form's fast path, its fields computed from its kernel
+    row when first read (most callers read a few of its 19 fields). Every value is the kernel's: the row's settled angles and their FK-checked errors. It
+    reads, prints, copies and pickles as an IKResult (a copy or a pickle is a plain IKResult)."""
 
     def __repr__(self) -> str:
-        _fill(self)
         return IKResult.__repr__(self).replace(type(self).__qualname__, "IKResult", 1)
 
     def __reduce_ex__(self, protocol):
-        _fill(self)
-        return _rebuilt, ({k: v for k, v in self.__dict__.items() if k != "_make"},)
+        return _rebuilt, (_every_field(self),)
 
 
 for _field in IKResult.__dataclass_fields__:
     setattr(_RowResult, _field, _Deferred(_field))
+del _field
+
+
+class _Late:
+    """A field of _BranchResult computed on first read, with the others of its kind, from the
+    entry's "_call" (time_s [s], robot name, tol, rot_tol) and its core fields (a non-data
+    descriptor: the instance's __dict__ answers every later read)."""
+
+    __slots__ = ("name",)
+
+    def __init__(self, name: str):
+        self.name = name
+
+    def __get__(self, obj, owner=None):
+        if obj is None:
+            return getattr(IKResult, self.name)
+        d = obj.__dict__
+        call = d.get("_call")
+        if call is None:
+            raise AttributeError(self.name)
+        per, robot_name, tol, rot_tol = call
+        pe, re = d["position_error"], d["orientation_error"]
+        message = (_REACHED if d["success"] else "closed-form branch misses the tolerance: "
+                   f"position error {pe:.3g} m, orientation error {re:.3g} rad")
+        d.update(time_s=per, robot=robot_name, tol=tol, rot_tol=rot_tol, message=message, params={},
+                 history=np.array([d["fun"]]))
+        return d[self.name]
+
+
+class _BranchResult(IKResult):
+    """An entry of solve_all on the closed form's fast path: q (a view of its kernel row's angles),
+    fun, the errors, success and status set when built; nfev, nit, solver and the collision
+    fields (the same for every closed-form branch without collision checks) read from the class;
+    the rest computed on first read (_Late): seven dict entries per branch to build, where solve_all
+    lists up to 16 branches. It reads, prints, copies and pickles as an IKResult."""
+
+    nfev = 1  # (class attributes: an instance's own __dict__, as dataclasses.replace gives it, comes first)
+    nit = 1
+    solver = "analytic"
+    min_clearance = None
+    collision_free = None
+    closest_pair = None
+
+    def __repr__(self) -> str:
+        return IKResult.__repr__(self).replace(type(self).__qualname__, "IKResult", 1)
+
+    def __reduce_ex__(self, protocol):
+        return _rebuilt, (_every_field(self),)
+
+
+for _field in ("time_s", "robot", "tol", "rot_tol", "message", "params", "history"):
+    setattr(_BranchResult, _field, _Late(_field))
 del _field
 
 
@@ -283,22 +326,30 @@ def result_of_row(rows: np.ndarray, count: int, elapsed: float, robot_name: str,
     fields), each field computed on first read (rows is kept: the caller hands over rows no one else
     writes)."""
     r = object.__new__(_RowResult)
-    r.__dict__["_make"] = (rows[:1], 0, count, elapsed, robot_name, tol, rot_tol, False, [None, None])
+    r.__dict__["_make"] = (rows[:1], count, elapsed, robot_name, tol, rot_tol, [None, None])
     return r
 
 
 def results_of_rows(rows: np.ndarray, elapsed: float, robot_name: str, tol: float, rot_tol: float) -> list[IKResult]:
     """IKResults of solve_all from the entry kernel's rows (k, ROW_WIDTH) (mode 1): one per branch,
-    the elapsed time [s] shared out; nothing re-solved or re-checked; each field computed on first
-    read (rows is kept: the caller hands over rows no one else writes)."""
-    per = elapsed / len(rows)
-    shared = [None, None]
+    the elapsed time [s] shared out; nothing re-solved or re-checked (rows is kept: each q is a view
+    of its row, and the caller hands over rows no one else writes)."""
+    call = (elapsed / len(rows), robot_name, tol, rot_tol)
     new = object.__new__
     out = []
-    for i in range(len(rows)):
-        r = new(_RowResult)
-        r.__dict__["_make"] = (rows, i, 1, per, robot_name, tol, rot_tol, True, shared)
-        out.append(r)
+    append = out.append
+    for q, (pe, re, f) in zip(rows[:, :N], rows[:, COL_POS:COL_FUN + 1].tolist()):
+        ok = pe <= tol and re <= rot_tol
+        r = new(_BranchResult)
+        d = r.__dict__  # (set one key at a time: measured faster than a literal or an update)
+        d["q"] = q
+        d["fun"] = f
+        d["position_error"] = pe
+        d["orientation_error"] = re
+        d["success"] = ok
+        d["status"] = _CONVERGED if ok else _MISSED
+        d["_call"] = call
+        append(r)
     return out
 
 
