@@ -405,14 +405,11 @@ def _retargeted(template: IKProblem, position: np.ndarray, rotation: np.ndarray 
 _ANALYTIC: dict = {}
 
 
-def _analytic_entry(robot, position, orientation, scalars):
-    """(robot, geometry vector, robot name) for the fast path, validated and built once per key; None
-    when the general route must answer (it raises what is wrong)."""
-    key = (id(robot), *scalars)
-    entry = _ANALYTIC.get(key)
-    if entry is not None and entry[0] is robot:
-        return entry
-    tol, rot_tol, orientation_weight, position_weight = scalars
+def _analytic_entry(robot, position, orientation, key):
+    """(robot, geometry vector, robot name, any continuous joint) for the fast path, validated and
+    built once per key (id(robot), tol, rot_tol, orientation_weight, position_weight); None when the
+    general route must answer (it raises what is wrong)."""
+    _, tol, rot_tol, orientation_weight, position_weight = key
     try:
         rotation = orientation_for_call(orientation)
         problem = problem_from_options(robot, position, rotation, tol=tol, rot_tol=rot_tol,
@@ -425,33 +422,6 @@ def _analytic_entry(robot, position, orientation, scalars):
         _ANALYTIC.clear()
     _ANALYTIC[key] = entry  # the robot kept alive so that its id is not reused
     return entry
-
-
-def _analytic_inputs(robot, position, orientation, x0, seed, scalars):
-    """(entry, position, rotation, x0 or None) ready for the kernel, or None (general route)."""
-    tol, rot_tol, orientation_weight, position_weight = scalars
-    if (type(position) is not np.ndarray or type(orientation) is not np.ndarray or type(tol) is not float
-            or type(rot_tol) is not float or type(orientation_weight) is not float or type(position_weight) is not float):
-        return None
-    if (position.dtype is not _FLOAT64 or position.shape != (3,) or orientation.dtype is not _FLOAT64
-            or orientation.shape != (3, 3)):
-        return None
-    robot = load_robot(robot)
-    entry = _analytic_entry(robot, position, orientation, scalars)
-    if entry is None:
-        return None
-    if seed is not None and not (type(seed) is int and seed >= 0):
-        kernel_seed(seed)  # validated (the answer does not depend on it)
-    if x0 is not None:
-        x0 = joint_vector_for_call(robot, x0, "x0")
-        if entry[3]:
-            x0 = wrap_continuous(robot, x0)
-        x0 = np.ascontiguousarray(x0, dtype=np.float64)
-    if not position.flags.c_contiguous:
-        position = np.ascontiguousarray(position)
-    if not orientation.flags.c_contiguous:
-        orientation = np.ascontiguousarray(orientation)
-    return entry, position, orientation, x0
 
 
 def analytic_solve(robot, position, orientation, x0, seed, tol, rot_tol, orientation_weight, position_weight):
@@ -479,13 +449,35 @@ def analytic_solve_all(robot, position, orientation, x0, seed, max_solutions, to
 def _analytic_rows(robot, position, orientation, x0, seed, scalars, every):
     """(entry, rows ROWS_SHAPE, k, elapsed [s]) of one closed-form kernel call (solve_pose; every: 0,
     the branch nearest x0 in rows[0], k its count; 1, every branch in rows[:k], ordered by distance
-    to x0 when given), or None where the call takes the general route or no branch is found."""
-    ready = _analytic_inputs(robot, position, orientation, x0, seed, scalars)
-    if ready is None:
+    to x0 when given), or None where the call takes the general route or no branch is found.
+    scalars: (tol, rot_tol, orientation_weight, position_weight), floats on the fast path."""
+    tol, rot_tol, orientation_weight, position_weight = scalars
+    if (type(position) is not np.ndarray or type(orientation) is not np.ndarray or type(tol) is not float
+            or type(rot_tol) is not float or type(orientation_weight) is not float or type(position_weight) is not float):
         return None
-    entry, position, orientation, x0 = ready
-    if every and x0 is not None:
-        x0 = np.concatenate([x0, np.ones(6)])  # (reference, weights)
+    if (position.dtype is not _FLOAT64 or position.shape != (3,) or orientation.dtype is not _FLOAT64
+            or orientation.shape != (3, 3)):
+        return None
+    robot = load_robot(robot)
+    key = (id(robot), tol, rot_tol, orientation_weight, position_weight)
+    entry = _ANALYTIC.get(key)
+    if entry is None or entry[0] is not robot:
+        entry = _analytic_entry(robot, position, orientation, key)
+        if entry is None:
+            return None
+    if seed is not None and not (type(seed) is int and seed >= 0):
+        kernel_seed(seed)  # validated (the answer does not depend on it)
+    if x0 is not None:
+        x0 = joint_vector_for_call(robot, x0, "x0")
+        if entry[3]:
+            x0 = wrap_continuous(robot, x0)
+        x0 = np.ascontiguousarray(x0, dtype=np.float64)
+        if every:
+            x0 = np.concatenate([x0, np.ones(6)])  # (reference, weights)
+    if not position.flags.c_contiguous:
+        position = np.ascontiguousarray(position)
+    if not orientation.flags.c_contiguous:
+        orientation = np.ascontiguousarray(orientation)
     rows = np.empty(ROWS_SHAPE)
     start = perf_counter()
     k = solve_pose(entry[1], position, orientation, EMPTY_REF if x0 is None else x0, every, rows)
