@@ -1,7 +1,7 @@
 """Closed-form IK through the public API against EAIK (all solutions, C++), on the same random full
 poses in the same run, per robot: beekin.solve(..., solver="analytic") and beekin.solve_all(...,
 solver="analytic") median wall time per pose, the same solve_all with every entry's q, success and
-errors read ("+ read": an entry builds its fields on first read), EAIK's IK call, and (labelled internal) the compiled
+errors read ("+ read": what a user waits for before using every answer), EAIK's IK call, and (labelled internal) the compiled
 entry call alone (analytic_batch.solve_pose: every branch solved, FK-checked and settled); the share
 of EAIK's in-limit solutions solve_all finds and the largest FK residual of what it returns. The four
 calls are interleaved pose by pose and the whole measurement repeated `--rounds` times: each figure is
@@ -207,6 +207,7 @@ def main() -> None:
         verdicts += [
             (robot.name, f"solve <= {TARGETS['solve_us']:g} us", r["solve"][0], r["solve"][0] <= TARGETS["solve_us"]),
             (robot.name, f"solve_all <= {all_us:g} us", r["solve_all"][0], r["solve_all"][0] <= all_us),
+            (robot.name, f"solve_all + read <= {all_us:g} us", r["read"][0], r["read"][0] <= all_us),
             (robot.name, "100% of EAIK's solutions", 100 * r["share"], r["share"] == 1.0),
             (robot.name, f"FK error <= {TARGETS['max_err']:g}", r["err"], r["err"] <= TARGETS["max_err"]),
             (robot.name, "kernel <= EAIK (us)", r["kernel"][0], r["kernel"][0] <= r["eaik"][0]),
