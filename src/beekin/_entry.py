@@ -436,14 +436,14 @@ def analytic_solve(robot, position, orientation, x0, seed, tol, rot_tol, orienta
 
 def analytic_solve_all(robot, position, orientation, x0, seed, max_solutions, tol, rot_tol, orientation_weight,
                        position_weight):
-    """(rows (k, ROW_WIDTH) of every branch, elapsed [s], robot) of beekin.solve_all(...,
-    solver="analytic") in one kernel call (ordered by distance to x0 when given), or None."""
+    """(rows ROWS_SHAPE, k, elapsed [s], robot) of beekin.solve_all(..., solver="analytic") in one
+    kernel call: every branch in rows[:k] (ordered by distance to x0 when given), or None."""
     done = _analytic_rows(robot, position, orientation, x0, seed, (tol, rot_tol, orientation_weight,
                                                                     position_weight), 1)
     if done is None:
         return None
     entry, rows, k, elapsed = done
-    return rows[:k], elapsed, entry[0]
+    return rows, k, elapsed, entry[0]
 
 
 def _analytic_rows(robot, position, orientation, x0, seed, scalars, every):

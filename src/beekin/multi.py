@@ -397,12 +397,12 @@ def _analytic_all(robot, position, orientation, x0, seed, max_solutions, tol, ro
                                       orientation_weight, position_weight)
     if found is None:
         return None
-    rows, elapsed, robot = found
+    rows, k, elapsed, robot = found
     warning = None
-    if max_solutions is not None and len(rows) > max_solutions:
-        warning = f"max_solutions={max_solutions} reached: {len(rows) - max_solutions} more branches not listed"
-        rows = rows[:max_solutions]
-    kept = results_of_rows(rows, elapsed, robot.name, tol, rot_tol)
+    if max_solutions is not None and k > max_solutions:
+        warning = f"max_solutions={max_solutions} reached: {k - max_solutions} more branches not listed"
+        k = max_solutions
+    kept = results_of_rows(rows, k, elapsed, robot.name, tol, rot_tol)
     return Solutions(kept, None, range(len(kept)), warning is None, warning, robot)  # (positional: a faster call)
 
 

@@ -330,15 +330,16 @@ def result_of_row(rows: np.ndarray, count: int, elapsed: float, robot_name: str,
     return r
 
 
-def results_of_rows(rows: np.ndarray, elapsed: float, robot_name: str, tol: float, rot_tol: float) -> list[IKResult]:
-    """IKResults of solve_all from the entry kernel's rows (k, ROW_WIDTH) (mode 1): one per branch,
-    the elapsed time [s] shared out; nothing re-solved or re-checked (rows is kept: each q is a view
-    of its row, and the caller hands over rows no one else writes)."""
-    call = (elapsed / len(rows), robot_name, tol, rot_tol)
+def results_of_rows(rows: np.ndarray, k: int, elapsed: float, robot_name: str, tol: float,
+                    rot_tol: float) -> list[IKResult]:
+    """IKResults of solve_all from the first k >= 1 of the entry kernel's rows (ROWS_SHAPE) (mode 1):
+    one per branch, the elapsed time [s] shared out; nothing re-solved or re-checked (rows is kept:
+    each q is a view of its row, and the caller hands over rows no one else writes)."""
+    call = (elapsed / k, robot_name, tol, rot_tol)
     new = object.__new__
     out = []
     append = out.append
-    for q, (pe, re, f) in zip(rows[:, :N], rows[:, COL_POS:COL_FUN + 1].tolist()):
+    for q, (pe, re, f) in zip(rows[:k, :N], rows[:k, COL_POS:COL_FUN + 1].tolist()):
         ok = pe <= tol and re <= rot_tol
         r = new(_BranchResult)
         d = r.__dict__  # (set one key at a time: measured faster than a literal or an update)
