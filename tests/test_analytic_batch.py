@@ -244,6 +244,10 @@ def test_fast_path_results_read_print_copy_and_pickle_as_the_general_routes(tol)
     for name in ("branch", "complete", "warning", "sweep", "sample", "starts"):
         assert getattr(fast, name) == getattr(general, name), name
     assert [c.shape for c in fast.copies] == [c.shape for c in general.copies]
+    back = pickle.loads(pickle.dumps(fast))  # the list, its attributes and its robot
+    assert type(back) is type(fast) and back.branch == fast.branch and back.warning == fast.warning
+    np.testing.assert_array_equal([r.q for r in back], [r.q for r in fast])
+    assert [c.shape for c in back.copies] == [c.shape for c in fast.copies]
     for a, b in zip(fast, general):
         assert isinstance(a, beekin.IKResult)
         da, db = a.to_dict(history=True), b.to_dict(history=True)

@@ -71,3 +71,24 @@ def test_nan_dh_row_raises():
 def test_unknown_robot_lists_the_valid_names():
     with pytest.raises(beekin.UnknownNameError, match="built-in robots: .*puma560"):
         beekin.load_robot("puma561")
+
+
+@pytest.mark.parametrize("source", ["ur5", "mimic_arm.urdf:base:tip"])
+def test_a_robot_pickles_and_deep_copies_with_its_named_poses_and_coupling(source):
+    import copy
+    import pickle
+    from pathlib import Path
+
+    if ".urdf" in source:
+        robot = beekin.load_robot(str(Path(__file__).parent / "data" / source))
+    else:
+        robot = beekin.load_robot(source)
+    q = np.linspace(-0.4, 0.5, robot.dof)
+    for back in (pickle.loads(pickle.dumps(robot)), copy.deepcopy(robot)):
+        assert type(back) is beekin.Robot and back is not robot
+        assert back.name == robot.name and back.joint_names == robot.joint_names
+        assert dict(back.named_poses).keys() == dict(robot.named_poses).keys()
+        assert (back.coupling is None) == (robot.coupling is None)
+        np.testing.assert_array_equal(beekin.fk(back, q), beekin.fk(robot, q))
+        with pytest.raises(Exception):
+            back.named_poses["new"] = q  # still read-only

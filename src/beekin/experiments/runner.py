@@ -70,13 +70,6 @@ class SolverSpec:
         return get_solver(self.name)(dict(self.params))
 
 
-def _robot_fields(robot: Robot) -> dict[str, Any]:
-    """A picklable copy of a Robot's fields (its named poses are a read-only mapping proxy)."""
-    fields = {f.name: getattr(robot, f.name) for f in dataclasses.fields(robot)}
-    fields["named_poses"] = dict(fields["named_poses"])
-    return fields
-
-
 def robot_geometry_hash(robot: Robot) -> str:
     """sha256 (hex) of what decides a robot's kinematics: pre (n,4,4), post, base, tool (4,4) [m],
     joint_types (n,), lower, upper (n,) [rad or m], continuous (n,), as float64 / int64 bytes."""
@@ -123,7 +116,7 @@ class Experiment:
             object.__setattr__(self, "tool", tuple(as_vector3(self.tool, "tool point").tolist()))
 
     def __reduce__(self):
-        return _rebuild_experiment, (_robot_fields(self.robot), self.solvers, self.seed, self.tool, self.tol)
+        return _rebuild_experiment, (self.robot, self.solvers, self.seed, self.tool, self.tol)  # (not the cached key)
 
     @property
     def key(self) -> str:
@@ -143,8 +136,8 @@ class Experiment:
         return IKProblem.create(self.robot, position, tool=self.tool, **options)
 
 
-def _rebuild_experiment(robot_fields, solvers, seed, tool, tol) -> Experiment:
-    return Experiment(Robot(**robot_fields), solvers, seed, tool, tol)
+def _rebuild_experiment(robot, solvers, seed, tool, tol) -> Experiment:
+    return Experiment(robot, solvers, seed, tool, tol)
 
 
 @dataclass(frozen=True, eq=False)

@@ -11,6 +11,7 @@ serves every arm.
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass, field
 from types import MappingProxyType
 from typing import Mapping, Sequence
@@ -124,6 +125,13 @@ class Robot:
                 raise RobotModelError(f"robot {self.name!r}: named pose {pose_name!r} has {pose.size} values, expected {n}")
             poses[pose_name] = _frozen(pose)
         object.__setattr__(self, "named_poses", MappingProxyType(poses))
+
+    def __reduce__(self):
+        # pickled and deep-copied field by field: the named poses travel as a plain dict (a
+        # mapping proxy does not pickle), and the copy is built (and checked) by the constructor
+        fields = {f.name: getattr(self, f.name) for f in dataclasses.fields(self)}
+        fields["named_poses"] = dict(fields["named_poses"])
+        return _robot_from_fields, (fields,)
 
     @property
     def dof(self) -> int:
@@ -308,3 +316,8 @@ def from_dh(
         named_poses=dict(named_poses or {}),
         source=source,
     )
+
+
+def _robot_from_fields(fields: dict) -> Robot:
+    """The Robot of Robot.__reduce__'s fields."""
+    return Robot(**fields)
