@@ -251,8 +251,8 @@ def test_fast_path_results_read_print_copy_and_pickle_as_the_general_routes(tol)
     for a, b in zip(fast, general):
         assert isinstance(a, beekin.IKResult)
         da, db = a.to_dict(history=True), b.to_dict(history=True)
-        for d in (da, db):  # (params: the general route lists the solver's time_limit, the fast path {})
-            d.pop("time_s"), d.pop("params")
+        for d in (da, db):
+            d.pop("time_s")
         assert da.keys() == db.keys()
         for key in da:
             if key in ("q", "history", "position_error", "orientation_error"):
@@ -269,7 +269,7 @@ def test_fast_path_results_read_print_copy_and_pickle_as_the_general_routes(tol)
     one = beekin.solve(robot, p, orientation=R, solver="analytic", tol=tol)
     ref = beekin.solve(robot, p, orientation=R, solver="analytic", tol=tol, tool=np.zeros(3))
     assert (one.status, one.message, one.success) == (ref.status, ref.message, ref.success)
-    assert one.robot == "ur5" and one.min_clearance is None and one.params == {} and one.history.shape == (1,)
+    assert one.robot == "ur5" and one.min_clearance is None and one.params == ref.params and one.history.shape == (1,)
     assert pickle.loads(pickle.dumps(one)).to_dict() == one.to_dict()
 
 

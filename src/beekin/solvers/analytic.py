@@ -201,7 +201,7 @@ _FIELDS = {
     "nit": lambda src: 1,
     "time_s": lambda src: src[2],
     "solver": lambda src: "analytic",
-    "params": lambda src: {},
+    "params": lambda src: dict(_DEFAULT_PARAMS),
     "history": lambda src: np.array([_fun(src)]),
     "robot": lambda src: src[3],
     "tol": lambda src: src[4],
@@ -289,8 +289,8 @@ class _Late:
         pe, re = d["position_error"], d["orientation_error"]
         message = (_REACHED if d["success"] else "closed-form branch misses the tolerance: "
                    f"position error {pe:.3g} m, orientation error {re:.3g} rad")
-        d.update(time_s=per, robot=robot_name, tol=tol, rot_tol=rot_tol, message=message, params={},
-                 history=np.array([d["fun"]]))
+        d.update(time_s=per, robot=robot_name, tol=tol, rot_tol=rot_tol, message=message,
+                 params=dict(_DEFAULT_PARAMS), history=np.array([d["fun"]]))
         return d[self.name]
 
 
@@ -357,6 +357,9 @@ def results_of_rows(rows: np.ndarray, k: int, elapsed: float, robot_name: str, t
 @dataclass(frozen=True)
 class AnalyticParams(SolverParams):
     """The analytic solver has no hyper-parameters."""
+
+
+_DEFAULT_PARAMS = AnalyticParams().to_dict()  # what every analytic result lists (the fast paths' too)
 
 
 @register
