@@ -251,16 +251,21 @@ def _rebuilt(fields: dict) -> IKResult:
     return IKResult._from_fields(fields)
 
 
-class _RowResult(IKResult):
-    """beekin.solve's IKResult on the closed form's fast path, its fields computed from its kernel
-    row when first read (most callers read a few of its 19 fields). Every value is the kernel's: the row's settled angles and their FK-checked errors. It
-    reads, prints, copies and pickles as an IKResult (a copy or a pickle is a plain IKResult)."""
+class _FastResult(IKResult):
+    """An IKResult of the closed form's fast paths whose fields are not all in its __dict__ yet: it
+    prints as an IKResult, and a copy or a pickle of it is a plain IKResult with every field."""
 
     def __repr__(self) -> str:
         return IKResult.__repr__(self).replace(type(self).__qualname__, "IKResult", 1)
 
     def __reduce_ex__(self, protocol):
         return _rebuilt, (_every_field(self),)
+
+
+class _RowResult(_FastResult):
+    """beekin.solve's IKResult on the closed form's fast path, its fields computed from its kernel
+    row when first read (most callers read a few of its 19 fields). Every value is the kernel's:
+    the row's settled angles and their FK-checked errors."""
 
 
 for _field in IKResult.__dataclass_fields__:
@@ -294,12 +299,12 @@ class _Late:
         return d[self.name]
 
 
-class _BranchResult(IKResult):
+class _BranchResult(_FastResult):
     """An entry of solve_all on the closed form's fast path: q (a view of its kernel row's angles),
     fun, the errors, success and status set when built; nfev, nit, solver and the collision
     fields (the same for every closed-form branch without collision checks) read from the class;
     the rest computed on first read (_Late): seven dict entries per branch to build, where solve_all
-    lists up to 16 branches. It reads, prints, copies and pickles as an IKResult."""
+    lists up to 16 branches."""
 
     nfev = 1  # (class attributes: an instance's own __dict__, as dataclasses.replace gives it, comes first)
     nit = 1
@@ -307,12 +312,6 @@ class _BranchResult(IKResult):
     min_clearance = None
     collision_free = None
     closest_pair = None
-
-    def __repr__(self) -> str:
-        return IKResult.__repr__(self).replace(type(self).__qualname__, "IKResult", 1)
-
-    def __reduce_ex__(self, protocol):
-        return _rebuilt, (_every_field(self),)
 
 
 for _field in ("time_s", "robot", "tol", "rot_tol", "message", "params", "history"):
