@@ -426,7 +426,7 @@ def _analytic_entry(robot, position, orientation, key):
 
 def analytic_solve(robot, position, orientation, x0, seed, tol, rot_tol, orientation_weight, position_weight):
     """beekin.solve(..., solver="analytic") in one kernel call, or None (take the general route)."""
-    done = _analytic_rows(robot, position, orientation, x0, seed, (tol, rot_tol, orientation_weight,
+    done = analytic_rows(robot, position, orientation, x0, seed, (tol, rot_tol, orientation_weight,
                                                                     position_weight), 0)
     if done is None:
         return None
@@ -434,22 +434,11 @@ def analytic_solve(robot, position, orientation, x0, seed, tol, rot_tol, orienta
     return result_of_row(rows, k, elapsed, entry[2], tol, rot_tol)
 
 
-def analytic_solve_all(robot, position, orientation, x0, seed, max_solutions, tol, rot_tol, orientation_weight,
-                       position_weight):
-    """(rows ROWS_SHAPE, k, elapsed [s], robot) of beekin.solve_all(..., solver="analytic") in one
-    kernel call: every branch in rows[:k] (ordered by distance to x0 when given), or None."""
-    done = _analytic_rows(robot, position, orientation, x0, seed, (tol, rot_tol, orientation_weight,
-                                                                    position_weight), 1)
-    if done is None:
-        return None
-    entry, rows, k, elapsed = done
-    return rows, k, elapsed, entry[0]
-
-
-def _analytic_rows(robot, position, orientation, x0, seed, scalars, every):
+def analytic_rows(robot, position, orientation, x0, seed, scalars, every):
     """(entry, rows ROWS_SHAPE, k, elapsed [s]) of one closed-form kernel call (solve_pose; every: 0,
-    the branch nearest x0 in rows[0], k its count; 1, every branch in rows[:k], ordered by distance
-    to x0 when given), or None where the call takes the general route or no branch is found.
+    the branch nearest x0 in rows[0], k its count (beekin.solve); 1, every branch in rows[:k],
+    ordered by distance to x0 when given (beekin.solve_all)), or None where the call takes the
+    general route or no branch is found; entry[0] is the robot.
     scalars: (tol, rot_tol, orientation_weight, position_weight), floats on the fast path."""
     tol, rot_tol, orientation_weight, position_weight = scalars
     if (type(position) is not np.ndarray or type(orientation) is not np.ndarray or type(tol) is not float

@@ -391,19 +391,19 @@ def _spread_search(instance, problem, starts: int, root, distinct_tol: float, ma
 
 def _analytic_all(robot, position, orientation, x0, seed, max_solutions, tol, rot_tol, orientation_weight,
                   position_weight) -> Solutions | None:
-    """solve_all with the closed form in one compiled call (_entry.analytic_solve_all), or None
-    when the general route must answer (it gives the same list, or the error)."""
-    found = _entry.analytic_solve_all(robot, position, orientation, x0, seed, max_solutions, tol, rot_tol,
-                                      orientation_weight, position_weight)
+    """solve_all with the closed form in one compiled call (_entry.analytic_rows), or None when the
+    general route must answer (it gives the same list, or the error)."""
+    found = _entry.analytic_rows(robot, position, orientation, x0, seed, (tol, rot_tol, orientation_weight,
+                                                                          position_weight), 1)
     if found is None:
         return None
-    rows, k, elapsed, robot = found
+    entry, rows, k, elapsed = found  # entry: (robot, geometry, robot name, ...)
     warning = None
     if max_solutions is not None and k > max_solutions:
         warning = f"max_solutions={max_solutions} reached: {k - max_solutions} more branches not listed"
         k = max_solutions
-    kept = results_of_rows(rows, k, elapsed, robot.name, tol, rot_tol)
-    return Solutions(kept, None, range(len(kept)), warning is None, warning, robot)  # (positional: a faster call)
+    kept = results_of_rows(rows, k, elapsed, entry[2], tol, rot_tol)
+    return Solutions(kept, None, range(k), warning is None, warning, entry[0])  # (positional: a faster call)
 
 
 def _swept(problem, free_joint, samples, seed, max_solutions) -> Solutions:
