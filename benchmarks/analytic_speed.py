@@ -28,7 +28,7 @@ import numpy as np
 
 import beekin
 from beekin._kernels.analytic_batch import ROW_WIDTH, solve_pose  # internal: the kernel column only
-from beekin.kinematics.decompose import decompose, joint_lines
+from beekin.kinematics.decompose import decompose, joint_frames
 from beekin.problem import IKProblem  # internal: the kernel column only
 from beekin.solvers.analytic import ROWS_SHAPE, closed_form_geometry  # internal: the kernel column only
 
@@ -81,15 +81,8 @@ def robot_by_name(name: str) -> beekin.Robot:
 def eaik_robot(robot):
     from eaik.IK_Homogeneous import HomogeneousRobot
 
-    axes, points, tool = joint_lines(robot)
-    frames = []
-    for h, p in zip(axes, points):
-        x = np.cross(h, [1.0, 0, 0] if abs(h[0]) < 0.9 else [0, 1.0, 0])
-        x /= np.linalg.norm(x)
-        F = np.eye(4)
-        F[:3, 0], F[:3, 1], F[:3, 2], F[:3, 3] = x, np.cross(h, x), h, p
-        frames.append(F)
-    return HomogeneousRobot(np.array(frames + [tool]))
+    frames, tool = joint_frames(robot)  # (z along each joint's axis, origin on it: what EAIK reads)
+    return HomogeneousRobot(np.concatenate([frames, tool[None]]))
 
 
 def eaik_in_limits(robot, T, sol) -> np.ndarray:

@@ -73,15 +73,8 @@ def eaik_robot(robot):
     """EAIK's model (eaik.IK_Homogeneous.HomogeneousRobot, a test-only reference) of a 6-joint robot:
     for each joint a frame whose z is the joint axis, at a point on it, then the tool frame; skips
     the test where EAIK is not installed."""
-    from beekin.kinematics.decompose import joint_lines
+    from beekin.kinematics.decompose import joint_frames
 
     eaik = pytest.importorskip("eaik.IK_Homogeneous")
-    axes, points, tool = joint_lines(robot)
-    frames = []
-    for h, p in zip(axes, points):
-        x = np.cross(h, [1.0, 0, 0] if abs(h[0]) < 0.9 else [0, 1.0, 0])
-        x /= np.linalg.norm(x)
-        F = np.eye(4)
-        F[:3, 0], F[:3, 1], F[:3, 2], F[:3, 3] = x, np.cross(h, x), h, p
-        frames.append(F)
-    return eaik.HomogeneousRobot(np.array(frames + [tool]))
+    frames, tool = joint_frames(robot)  # (z along each joint's axis, origin on it: what EAIK reads)
+    return eaik.HomogeneousRobot(np.concatenate([frames, tool[None]]))
