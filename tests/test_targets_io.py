@@ -71,3 +71,146 @@ def test_solve_batch_cli_bad_files_exit_2(tmp_path, capsys, text, needle):
     code = main(["solve-batch", "puma560", "--targets", str(write(tmp_path, "t.csv", text)), "--solver", "mabc"])
     err = capsys.readouterr().err
     assert code == 2 and needle in err and "Traceback" not in err
+
+
+# ------------------------------------------------------------------ result tables: quoting, columns, nesting
+
+ODD_CELLS = ["a,b 0", '5"', "two\nlines", ' lead', "", 'say "hi", twice', "semi;colon"]
+
+
+def test_result_tables_keep_cells_and_names_that_need_quoting(tmp_path):
+    from beekin.targets_io import ChunkedTableWriter, write_table
+
+    names = ["row", "id,extra", 'in"ch', "line\nbreak"]
+    frame = pd.DataFrame({names[0]: range(len(ODD_CELLS)), names[1]: ODD_CELLS, names[2]: ODD_CELLS[::-1],
+                          names[3]: np.linspace(0, 1e-9, len(ODD_CELLS))})
+    chunked = tmp_path / "chunked.csv"
+    with ChunkedTableWriter(chunked) as writer:  # in two chunks: the header once
+        writer.write(frame.iloc[:3])
+        writer.write(frame.iloc[3:])
+    whole = tmp_path / "whole.csv"
+    write_table(whole, frame)
+    for path in (chunked, whole):
+        back = pd.read_csv(path, keep_default_na=False, dtype={names[1]: str, names[2]: str})
+        assert list(back.columns) == names
+        assert back[names[1]].tolist() == ODD_CELLS and back[names[2]].tolist() == ODD_CELLS[::-1]
+        np.testing.assert_array_equal(back[names[3]], frame[names[3]])
+        import csv
+
+        with open(path, newline="") as handle:
+            rows = list(csv.reader(handle))
+        assert rows[0] == names and all(len(r) == len(names) for r in rows)
+
+
+def test_solve_batch_keeps_ids_and_header_names_that_need_quoting(tmp_path, capsys):
+    import csv
+    import io
+
+    text = io.StringIO()
+    writer = csv.writer(text)
+    writer.writerow(["ID,extra", "x", "y", "z", "note\nhere"])
+    writer.writerow(["a,b 0", 0.4, 0.1, 0.2, '5"'])
+    writer.writerow(['5"', 0.45, 0.15, 0.35, "x,y"])
+    src = write(tmp_path, "t.csv", text.getvalue())
+    for name in ("r.csv", "p.csv"):
+        out = tmp_path / name
+        command = "solve-batch" if name == "r.csv" else "solve-path"
+        assert main([command, "puma560", "--targets", str(src), "--out", str(out), "--json"]) in (0, 1)
+        err = capsys.readouterr().err
+        assert "Traceback" not in err
+        back = pd.read_csv(out, dtype=str)
+        assert back["id,extra"].tolist() == ["a,b 0", '5"'] and back["note\nhere"].tolist() == ['5"', "x,y"]
+        assert back["row"].tolist() == ["0", "1"]
+
+
+@pytest.mark.parametrize("header", ["x,X,y,z", "x,x,y,z", "x, x ,y,z", "x,y,z,id,ID"])
+def test_repeated_csv_columns_are_refused_by_name(tmp_path, header):
+    width = header.count(",") + 1
+    path = write(tmp_path, "t.csv", header + "\n" + ",".join(["0.4"] * width) + "\n")
+    name = "id" if "id" in header else "x"
+    with pytest.raises(beekin.InvalidInputError, match=f"column '{name}' is given twice"):
+        read_targets(path)
+    with pytest.raises(beekin.InvalidInputError, match=f"column '{name}' is given twice"):
+        list(beekin.targets_io.iter_targets(path, 1))
+
+
+@pytest.mark.parametrize("names, name", [(["x", "x", "y", "z"], "x"), (["x", "X", "y", "z"], "x"),
+                                         (["x", "y", "z", "Tag", "tag "], "tag")])
+def test_repeated_parquet_columns_are_refused_by_name(tmp_path, capsys, names, name):
+    import pyarrow as pa
+    import pyarrow.parquet as pq
+
+    path = tmp_path / "t.parquet"
+    pq.write_table(pa.table([pa.array([0.4, 0.45])] * len(names), names=names), path)
+    for read in (read_targets, lambda p: list(beekin.targets_io.iter_targets(p, 1))):
+        with pytest.raises(beekin.InvalidInputError, match=f"column '{name}' is given twice"):
+            read(path)
+    code = main(["solve-batch", "puma560", "--targets", str(path), "--out", str(tmp_path / "r.csv")])
+    err = capsys.readouterr().err
+    assert code == 2 and "given twice" in err and "Traceback" not in err and not (tmp_path / "r.csv").exists()
+
+
+def test_nested_parquet_columns_pass_through_to_csv_and_parquet(tmp_path, capsys):
+    import json as json_module
+
+    import pyarrow as pa
+    import pyarrow.parquet as pq
+
+    path = tmp_path / "t.parquet"
+    pq.write_table(pa.table({"x": [0.4, 0.45], "y": [0.1, 0.15], "z": [0.2, 0.35], "tags": [[1, 2], None],
+                             "meta": [{"a": 1, "b": "q,\""}, {"a": 2, "b": None}],
+                             "blob": pa.array([b"ab", None], type=pa.binary())}), path)
+    for name in ("r.csv", "r.parquet"):
+        out = tmp_path / name
+        assert main(["solve-batch", "puma560", "--targets", str(path), "--out", str(out), "--json"]) in (0, 1)
+        assert "Traceback" not in capsys.readouterr().err
+    back = pd.read_csv(tmp_path / "r.csv")
+    assert json_module.loads(back["tags"][0]) == [1, 2] and pd.isna(back["tags"][1])
+    assert [json_module.loads(v) for v in back["meta"]] == [{"a": 1, "b": 'q,"'}, {"a": 2, "b": None}]
+    assert json_module.loads(back["blob"][0]) == "ab"
+    nested = pq.read_table(tmp_path / "r.parquet")
+    assert nested.column("tags").to_pylist() == [[1, 2], None]
+    assert nested.column("meta").to_pylist()[0] == {"a": 1, "b": 'q,"'}
+
+
+# ------------------------------------------------------------------ bounded reading
+
+def test_a_line_beyond_the_limit_is_an_error_naming_its_row(tmp_path, monkeypatch):
+    from beekin import targets_io
+
+    monkeypatch.setattr(targets_io, "MAX_LINE_BYTES", 4096)
+    path = write(tmp_path, "t.csv", "id,x,y,z\na,0.4,0.1,0.2\nb,0.4,0.1,0.2\n" + "c" * 10_000 + ",1,1,1\nd,1,1,1\n")
+    for read in (read_targets, lambda p: list(targets_io.iter_targets(p, 1))):
+        with pytest.raises(beekin.InvalidInputError, match=r"row 2 \(line 4 of the file\) is longer than"):
+            read(path)
+    header = write(tmp_path, "h.csv", "x,y,z," + "h" * 10_000)  # no newline at all
+    with pytest.raises(beekin.InvalidInputError, match="the header line is longer than"):
+        read_targets(header)
+
+
+def test_a_huge_line_without_newline_is_refused_without_reading_it_whole(tmp_path, capsys):
+    import resource
+    import time
+
+    from beekin import targets_io
+
+    path = tmp_path / "t.csv"
+    with open(path, "wb") as handle:  # 48 MiB without a newline after the header
+        handle.write(b"x,y,z\n")
+        block = b"7" * (1 << 20)
+        handle.writelines([block] * 48)
+    before = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
+    start = time.perf_counter()
+    code = main(["solve-batch", "puma560", "--targets", str(path), "--out", str(tmp_path / "r.csv")])
+    err = capsys.readouterr().err
+    assert code == 2 and "row 0 (line 2 of the file) is longer than 1 MiB" in err and len(err) < 400
+    assert time.perf_counter() - start < 5
+    grown_kib = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss - before
+    assert grown_kib < 32 * 1024  # far less than the line
+    assert targets_io.MAX_LINE_BYTES == 1 << 20
+
+
+def test_a_long_bad_cell_is_not_echoed_whole(tmp_path):
+    path = write(tmp_path, "t.csv", "x,y,z\n" + "q" * 5000 + ",1,1\n0.4,0.1,0.2\n")
+    table = read_targets(path)
+    assert len(table.skipped) == 1 and len(table.skipped[0]) < 200 and "5000 characters" in table.skipped[0]

@@ -8,19 +8,21 @@ alone, ``quat``, ``rw``, two orientation forms at once, ...) is an error, never 
 Every other column (``id``, labels) is passed through to the results. Rows are numbered from 0, the first data row under the header
 being row 0. A bad row (a non-numeric or missing cell, a quaternion further than 1e-3 from unit
 norm) is reported with its row number and skipped; a row with more fields than the header, a missing
-column, an empty file or an unknown format is an error.
+column, two columns of one name (names are compared stripped and in lower case: ``x`` and ``X`` are
+one name), a line longer than MAX_LINE_BYTES, an empty file or an unknown format is an error.
 """
 
 from __future__ import annotations
 
 import contextlib
 import csv
+import io
+import json
 import os
+import re
 import tempfile
 from dataclasses import dataclass
 from pathlib import Path
-
-import re
 
 import numpy as np
 
@@ -79,12 +81,101 @@ def _file_format(path: Path) -> str:
     raise InvalidInputError(f"{path}: unknown table format {suffix!r}; use .csv or .parquet")
 
 
-def _too_long_row(path: Path, width: int) -> tuple[int, int] | None:
+MAX_LINE_BYTES = 1 << 20
+"""The longest line of a CSV target table [bytes] (a target row is ~100 bytes): a longer line is an
+error naming its row, found without holding the line in memory."""
+
+MAX_CELL_ECHO = 40
+"""At most this many characters of a bad cell are quoted in its warning."""
+
+
+class _BoundedLines(io.RawIOBase):
+    """The bytes of a CSV file, read in blocks, refusing a line longer than MAX_LINE_BYTES as soon as
+    that many bytes without a newline have been read (so a file without newlines is never held
+    whole). Lines are counted so that the error names the row: `header_lines` physical lines come
+    before data row 0. With `lenient` (the header's reading) no error is raised: the bytes end
+    before the long line, whose 0-based index is kept in `long_line`."""
+
+    def __init__(self, path: Path, header_lines: int = 1, lenient: bool = False) -> None:
+        super().__init__()
+        self.path = path
+        self.header_lines = header_lines
+        self.lenient = lenient
+        self.long_line: int | None = None
+        self._handle = open(path, "rb", buffering=0)
+        self._run = 0  # bytes since the last newline
+        self._lines = 0  # newlines read so far
+
+    def readable(self) -> bool:
+        return True
+
+    def readinto(self, buffer) -> int:
+        if self.long_line is not None:
+            return 0
+        data = self._handle.read(len(buffer))
+        if data:
+            data = self._check(data)
+        buffer[: len(data)] = data
+        return len(data)
+
+    def _check(self, data: bytes) -> bytes:
+        ends = np.flatnonzero(np.frombuffer(data, dtype=np.uint8) == 10)
+        starts = np.concatenate([[0], ends + 1])  # where each line of the block starts in it
+        lengths = np.diff(np.concatenate([ends, [len(data)]]), prepend=-1) - 1  # the last: unfinished
+        lengths[0] += self._run
+        too_long = np.flatnonzero(lengths > MAX_LINE_BYTES)
+        self._run = int(lengths[-1])
+        if too_long.size == 0:
+            self._lines += ends.size
+            return data
+        k = int(too_long[0])
+        at = self._lines + k
+        if self.lenient:
+            self.long_line = at
+            return data[: int(starts[k]) if k else 0]
+        row = at - self.header_lines
+        what = "the header line" if row < 0 else f"row {row} (line {at + 1} of the file)"
+        raise InvalidInputError(f"{self.path}: {what} is longer than {_limit_text()}; "
+                                "a target table holds short rows (is it a CSV file?)")
+
+    def close(self) -> None:
+        self._handle.close()
+        super().close()
+
+
+def _limit_text() -> str:
+    return f"{MAX_LINE_BYTES // 2**20} MiB" if MAX_LINE_BYTES % 2**20 == 0 else f"{MAX_LINE_BYTES} bytes"
+
+
+def _bounded(path: Path, header_lines: int = 1):
+    return io.BufferedReader(_BoundedLines(path, header_lines), 1 << 16)
+
+
+def _csv_header(path: Path) -> tuple[list[str], int, int]:
+    """(the header's names as written, the rows and the lines it takes, counting the blank lines
+    before it) of the CSV at `path`, read with the csv module (pandas would rename a repeated name
+    'x' to 'x.1'); an empty file -> ([], 0, 0)."""
+    raw = _BoundedLines(path, 0, lenient=True)
+    with io.BufferedReader(raw, 1 << 16) as handle, io.TextIOWrapper(handle, encoding="utf-8-sig", newline="") as text:
+        reader = csv.reader(text, skipinitialspace=True)
+        for count, fields in enumerate(reader, 1):
+            if raw.long_line is not None and raw.long_line < reader.line_num:
+                break  # the header itself is too long (read in part)
+            if fields:  # pandas skips blank lines
+                return fields, count, reader.line_num
+    if raw.long_line is not None:
+        raise InvalidInputError(f"{path}: the header line is longer than {_limit_text()}; "
+                                "a target table holds short rows (is it a CSV file?)")
+    return [], 0, 0
+
+
+def _too_long_row(path: Path, width: int, header_rows: int = 1) -> tuple[int, int] | None:
     """(0-based data row, field count) of the first row with more than `width` fields, or None
     (a plain scan, run only when pandas has refused the file)."""
-    with open(path, newline="") as handle:
-        reader = csv.reader(handle, skipinitialspace=True)
-        next(reader, None)
+    with _bounded(path, header_rows) as raw, io.TextIOWrapper(raw, encoding="utf-8-sig", newline="") as text:
+        reader = csv.reader(text, skipinitialspace=True)
+        for _ in range(header_rows):
+            next(reader, None)
         row = 0
         for fields in reader:
             if not fields:  # pandas skips blank lines
@@ -100,7 +191,10 @@ def _read_csv(path: Path) -> pd.DataFrame:
     header is an error naming its 0-based row, never a silent shift of the columns."""
     frames = list(_csv_chunks(path, None))
     if not frames:  # a header and no rows
-        names = [str(c) for c in pd.read_csv(path, nrows=0, skipinitialspace=True).columns]
+        names = _csv_header(path)[0]
+        if not names:
+            raise pd.errors.EmptyDataError("no header")
+        _check_names(path, names)
         return pd.DataFrame({name: pd.Series(dtype=str) for name in names})
     return frames[0]
 
@@ -112,10 +206,11 @@ def _reading(path: Path, kind: str):
         yield
     except pd.errors.EmptyDataError:
         raise InvalidInputError(f"{path}: the file is empty; it needs a header x,y,z and at least one row") from None
-    except (ValueError, OSError) as exc:
+    except (ValueError, OSError, csv.Error) as exc:
         if isinstance(exc, InvalidInputError):
             raise
-        raise InvalidInputError(f"{path}: cannot read as {kind}: {str(exc).splitlines()[0]}") from None
+        lines = str(exc).splitlines() or [type(exc).__name__]
+        raise InvalidInputError(f"{path}: cannot read as {kind}: {lines[0][:300]}") from None
 
 
 def read_targets(path) -> TargetTable:
@@ -128,7 +223,7 @@ def read_targets(path) -> TargetTable:
     if not path.is_file():
         raise InvalidInputError(f"{path}: no such file")
     with _reading(path, kind):
-        frame = _read_csv(path) if kind == "csv" else pd.read_parquet(path)
+        frame = _read_csv(path) if kind == "csv" else _read_parquet(path)
     table = _table_from_frame(path, frame, 0)
     if len(table.rows) == 0:
         raise InvalidInputError(f"{path}: no valid rows; first problem: {table.skipped[0]}")
@@ -138,7 +233,7 @@ def read_targets(path) -> TargetTable:
 def _table_from_frame(path: Path, frame: pd.DataFrame, offset: int) -> TargetTable:
     """The targets of `frame` (cells as read), its first row being data row `offset` of the file;
     the table may be empty (every row skipped)."""
-    frame.columns = [str(c).strip().lower() for c in frame.columns]
+    frame.columns = _check_names(path, frame.columns)
     missing = [c for c in POSITION_COLUMNS if c not in frame.columns]
     if missing:
         raise InvalidInputError(f"{path}: missing column(s) {', '.join(missing)}; found: {', '.join(frame.columns) or 'none'}")
@@ -164,6 +259,11 @@ def _table_from_frame(path: Path, frame: pd.DataFrame, offset: int) -> TargetTab
             cell = cells[name].iloc[r]
             if not isinstance(cell, str) and not pd.isna(cell):  # read as a number: named as written
                 cell = format(cell, "g")
+            if isinstance(cell, str) and len(cell) > MAX_CELL_ECHO:  # a long cell is not echoed whole
+                cell = f"{cell[:MAX_CELL_ECHO]}... ({len(cell)} characters)"
+                why = f"{cell} is not a finite number"
+                skipped.append(f"row {offset + r}: column {name}: {why}")
+                continue
             if pd.isna(cell):
                 why = "the cell is missing"
             elif np.isfinite(values[r, first_bad[r]]):
@@ -186,6 +286,20 @@ def _table_from_frame(path: Path, frame: pd.DataFrame, offset: int) -> TargetTab
     used = set(columns)
     passthrough = {c: frame[c].to_numpy()[keep] for c in frame.columns if c not in used}
     return TargetTable(kept[:, :3], quaternions, rows, skipped, form, passthrough)
+
+
+def _check_names(path, names) -> list[str]:
+    """The column names stripped and in lower case (the form every column is known by), refused when
+    two of them are one name: a repeated column is never silently dropped or read instead of the other."""
+    clean = [str(c).strip().lower() for c in names]
+    seen: dict[str, str] = {}
+    for raw, name in zip(names, clean):
+        if name in seen:
+            both = "" if str(raw) == seen[name] else (f" (as {seen[name]!r} and {str(raw)!r}: names are compared "
+                                                      "without case and surrounding spaces)")
+            raise InvalidInputError(f"{path}: column {name!r} is given twice{both}; rename or remove one")
+        seen[name] = str(raw)
+    return clean
 
 
 def _numbers(cells) -> np.ndarray:
@@ -287,24 +401,21 @@ def _csv_chunks(path: Path, chunk_rows: int | None):
     cell of a short row is NaN. A row longer than the header is an InvalidInputError naming it:
     the frames are read with one column more than the header, which such a row fills (pandas
     itself would drop the extra fields of a row in a later chunk without a word)."""
-    names = [str(c) for c in pd.read_csv(path, nrows=0, skipinitialspace=True).columns]
+    names, header_rows, header_lines = _csv_header(path)
+    if not names:
+        raise pd.errors.EmptyDataError("no header")
+    _check_names(path, names)
     width = len(names)
     types = {**_cell_types(names), width: str}
     try:
-        frames = pd.read_csv(path, dtype=types, skipinitialspace=True, header=None, skiprows=1,
-                             names=list(range(width + 1)), chunksize=chunk_rows)
-        for frame in ([frames] if chunk_rows is None else frames):
-            if len(frame) == 0:
-                continue
-            if frame[width].notna().any():
-                raise pd.errors.ParserError("a row longer than the header")
-            frame = frame.drop(columns=width)
-            frame.columns = names
-            yield frame
+        with _bounded(path, header_lines) as handle:
+            frames = pd.read_csv(handle, dtype=types, skipinitialspace=True, header=None, skiprows=header_rows,
+                                 names=list(range(width + 1)), chunksize=chunk_rows, encoding="utf-8-sig")
+            yield from _checked_chunks(frames if chunk_rows is not None else [frames], names, width)
     except pd.errors.EmptyDataError:  # a header and no rows
         return
     except pd.errors.ParserError:  # a row longer than the header
-        found = _too_long_row(path, width)
+        found = _too_long_row(path, width, header_rows)
         if found is None:
             raise
         row, fields = found
@@ -312,32 +423,106 @@ def _csv_chunks(path: Path, chunk_rows: int | None):
                                 f"({', '.join(names)}); fix or remove it") from None
 
 
-def _parquet_chunks(path: Path, chunk_rows: int):
-    """The Parquet file in frames of at most chunk_rows rows (pyarrow record batches)."""
+def _checked_chunks(frames, names, width):
+    """The frames of _csv_chunks under the header's names; a row that filled the extra column is a
+    ParserError (a row longer than the header)."""
+    for frame in frames:
+        if len(frame) == 0:
+            continue
+        if frame[width].notna().any():
+            raise pd.errors.ParserError("a row longer than the header")
+        frame = frame.drop(columns=width)
+        frame.columns = names
+        yield frame
+
+
+def _parquet_file(path: Path):
+    """The pyarrow ParquetFile at `path`, its column names checked (_check_names) before any is read."""
     import pyarrow.parquet as pq
 
     try:
         handle = pq.ParquetFile(path)
     except Exception as exc:  # pyarrow raises its own ArrowInvalid (a ValueError) or OSError kinds
         raise InvalidInputError(f"{path}: cannot read as parquet: {str(exc).splitlines()[0]}") from None
+    _check_names(path, handle.schema_arrow.names)
+    return handle
+
+
+def _read_parquet(path: Path) -> pd.DataFrame:
+    return _parquet_file(path).read().to_pandas()
+
+
+def _parquet_chunks(path: Path, chunk_rows: int):
+    """The Parquet file in frames of at most chunk_rows rows (pyarrow record batches)."""
+    handle = _parquet_file(path)
     for batch in handle.iter_batches(batch_size=chunk_rows):
         yield batch.to_pandas()
 
 
 def write_table(path, frame: pd.DataFrame) -> None:
-    """Write `frame` to `path` as CSV or Parquet (by its suffix)."""
+    """Write `frame` to `path` as CSV or Parquet (by its suffix), through the same writers as
+    ChunkedTableWriter."""
     path = Path(path)
     kind = _file_format(path)
-    if kind == "parquet":
-        require("pyarrow", "writing Parquet files")
+    require("pyarrow", "writing Parquet files" if kind == "parquet" else "writing CSV files")
     try:
         with atomic_path(path) as tmp:  # a failed write leaves an existing file as it was
             if kind == "csv":
-                frame.to_csv(tmp, index=False)
+                with open(tmp, "wb") as handle:
+                    write_csv(handle, frame, header=True)
             else:
-                frame.to_parquet(tmp, index=False)
+                import pyarrow.parquet as pq
+
+                pq.write_table(_arrow_table(frame), tmp)
     except OSError as exc:
         raise InvalidInputError(f"{path}: cannot write: {exc.strerror or exc}") from None
+
+
+def _arrow_table(frame: pd.DataFrame):
+    """`frame` as a pyarrow Table (no index); a column pyarrow cannot convert is an error naming it."""
+    import pyarrow as pa
+
+    try:
+        return pa.Table.from_pandas(frame, preserve_index=False)
+    except (pa.ArrowException, ValueError, TypeError) as exc:
+        for name in frame.columns:  # name the column at fault
+            try:
+                pa.array(frame[name], from_pandas=True)
+            except (pa.ArrowException, ValueError, TypeError):
+                raise InvalidInputError(f"column {name!r} holds values of mixed or unsupported types "
+                                        f"({str(exc).splitlines()[0][:200]}); it cannot be written") from None
+        raise InvalidInputError(f"the results cannot be written: {str(exc).splitlines()[0][:200]}") from None
+
+
+def _json_cell(value):
+    """A nested cell (list, struct, map) as JSON text for a CSV file; None stays missing."""
+    if value is None:
+        return None
+    return json.dumps(value, default=str, ensure_ascii=False)
+
+
+def write_csv(handle, frame: pd.DataFrame, *, header: bool) -> None:
+    """Append `frame` to the binary `handle` as CSV rows (with the header line first when `header`):
+    the one CSV writer of beekin's tables. pyarrow's writer quotes every text cell and column name
+    (so a comma, quote or newline in an id or a name is kept, never shifting the columns) and writes
+    numbers with their shortest round-trip digits; True / False cells are written as pandas writes
+    them; a nested column (lists, structs from a Parquet input) is written as JSON text."""
+    import pyarrow as pa
+    import pyarrow.csv as pa_csv
+
+    frame = frame.copy(deep=False)
+    for name in frame.columns[frame.dtypes == bool]:
+        frame[name] = np.where(frame[name].to_numpy(), "True", "False")
+    table = _arrow_table(frame)
+    for i, field in enumerate(table.schema):
+        if pa.types.is_nested(field.type) or pa.types.is_binary(field.type) or pa.types.is_large_binary(field.type):
+            cells = [_json_cell(v.decode("utf-8", "backslashreplace") if isinstance(v, bytes) else v)
+                     for v in table.column(i).to_pylist()]
+            table = table.set_column(i, field.name, pa.array(cells, type=pa.string()))
+    try:
+        pa_csv.write_csv(table, handle, pa_csv.WriteOptions(include_header=header, quoting_style="needed"))
+    except pa.ArrowException as exc:
+        raise InvalidInputError(f"the results cannot be written as CSV: {str(exc).splitlines()[0][:200]}") from None
 
 
 def check_table_path(path) -> None:
@@ -369,33 +554,18 @@ class ChunkedTableWriter:
     def write(self, frame: pd.DataFrame) -> None:
         try:
             if self.kind == "csv":
-                self._write_csv(frame)
+                with open(self.temporary, "ab" if self._written else "wb") as handle:
+                    write_csv(handle, frame, header=not self._written)
             else:
-                import pyarrow as pa
                 import pyarrow.parquet as pq
 
-                table = pa.Table.from_pandas(frame, preserve_index=False)
+                table = _arrow_table(frame)
                 if self._parquet is None:
                     self._parquet = pq.ParquetWriter(self.temporary, table.schema)
                 self._parquet.write_table(table)
         except OSError as exc:
             raise InvalidInputError(f"{self.path}: cannot write: {exc.strerror or exc}") from None
         self._written = True
-
-    def _write_csv(self, frame: pd.DataFrame) -> None:
-        # pyarrow's CSV writer: 10x faster than DataFrame.to_csv on floats, with the same shortest
-        # round-trip digits; the header and the True / False cells are written as pandas writes them.
-        import pyarrow as pa
-        import pyarrow.csv as pa_csv
-
-        frame = frame.copy(deep=False)
-        for name in frame.columns[frame.dtypes == bool]:
-            frame[name] = np.where(frame[name].to_numpy(), "True", "False")
-        with open(self.temporary, "ab" if self._written else "wb") as handle:
-            if not self._written:
-                handle.write((",".join(map(str, frame.columns)) + "\n").encode())
-            pa_csv.write_csv(pa.Table.from_pandas(frame, preserve_index=False), handle,
-                             pa_csv.WriteOptions(include_header=False, quoting_style="none"))
 
     def close(self) -> None:
         if self._parquet is not None:
