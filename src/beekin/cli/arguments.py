@@ -100,9 +100,14 @@ EXIT_CODES_HELP = ("exit status: 0 every target reached, 1 it ran but some targe
 
 
 def add_xacro_argument(p) -> None:
-    """--xacro-arg NAME:=VALUE (repeatable), for .xacro robot files."""
+    """The options of robot files on a command that takes a robot: --xacro-arg NAME:=VALUE (repeatable,
+    .xacro files) and --package-dir DIR (repeatable: where package:// and model:// files are looked for)."""
     p.add_argument("--xacro-arg", action="append", metavar="NAME:=VALUE", default=None,
                    help="xacro argument for a .xacro robot file, repeatable (e.g. --xacro-arg arm_id:=fr3)")
+    p.add_argument("--package-dir", action="append", metavar="DIR", default=None,
+                   help="folder holding the packages that package:// (URDF) and model:// (SDF) files name, "
+                        "repeatable; looked in after the robot file's own folder tree, ROS_PACKAGE_PATH and "
+                        "AMENT_PREFIX_PATH")
 
 
 def xacro_args(args) -> dict[str, str] | None:
@@ -120,10 +125,11 @@ def xacro_args(args) -> dict[str, str] | None:
 
 
 def robot_from_args(args, attribute: str = "robot"):
-    """The robot named by args.<attribute>, with the --xacro-arg values when there are any."""
-    from ..robot import load_robot
+    """The robot named by args.<attribute>, with the --xacro-arg and --package-dir values when there are any."""
+    from ..robot.library import load_robot
 
-    return load_robot(getattr(args, attribute), xacro_args=xacro_args(args))
+    return load_robot(getattr(args, attribute), xacro_args=xacro_args(args),
+                      package_dirs=getattr(args, "package_dir", None))
 
 
 def add_joint_state_arguments(p, *, q0: bool = True, q0_help: str | None = None) -> None:

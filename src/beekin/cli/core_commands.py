@@ -111,7 +111,7 @@ def cmd_robots(args: argparse.Namespace) -> int:
     from rich.table import Table
 
     if args.show:
-        robot = load_robot(args.show, xacro_args=_xacro(args))
+        robot = robot_from_args(args, "show")
         if args.json:
             print_json(robot_json(robot))
             return 0
@@ -130,12 +130,6 @@ def cmd_robots(args: argparse.Namespace) -> int:
         table.add_row(escape(name), str(robot.dof), robot.convention, escape(robot.source))
     Console().print(table)
     return 0
-
-
-def _xacro(args):
-    from .arguments import xacro_args
-
-    return xacro_args(args)
 
 
 def robot_json(robot) -> dict:

@@ -159,39 +159,39 @@ def _numbers(label, el, attr, count):
     return vals
 
 
-def _mesh_capsule(label, el, base_dir):
+def _mesh_capsule(label, el, base_dir, package_dirs=()):
     """(a, b, r) in the mesh's frame: the capsule around its minimum bounding cylinder (trimesh)."""
+    from .uris import resolve_uri
+
+    path = resolve_uri(el.get("filename") or "", base_dir, package_dirs, what="mesh", where=_where(label, el))
+    scale = np.array(_numbers(label, el, "scale", 3) if el.get("scale") else [1.0, 1.0, 1.0])
+    return mesh_file_capsule(path, scale, _where(label, el))
+
+
+def mesh_file_capsule(path, scale, where: str):
+    """(a, b, r) in the mesh's frame of the mesh file `path` scaled by `scale` (3,): the capsule around its
+    minimum bounding cylinder (trimesh); `where` starts the error messages."""
     try:
         import trimesh
     except ImportError:
-        raise RobotModelError(f"{_where(label, el)}: a <mesh> collision shape needs trimesh "
+        raise RobotModelError(f"{where}: a <mesh> collision shape needs trimesh "
                               f"(pip install 'beekin[collision]')") from None
-    filename = el.get("filename") or ""
-    if filename.startswith("package://") or not filename:
-        raise RobotModelError(f"{_where(label, el)}: mesh {filename!r} cannot be located (package:// URIs are "
-                              f"not resolved); give a path relative to the URDF")
-    path = Path(filename.removeprefix("file://"))
-    if not path.is_absolute() and base_dir is not None:
-        path = Path(base_dir) / path
     try:
         mesh = trimesh.load(str(path), force="mesh")
-        scale = np.array(_numbers(label, el, "scale", 3) if el.get("scale") else [1.0, 1.0, 1.0])
-        vertices = np.asarray(mesh.vertices, dtype=float) * scale
+        vertices = np.asarray(mesh.vertices, dtype=float) * np.asarray(scale, dtype=float)
         if len(vertices) < 4:
             raise ValueError("fewer than 4 vertices")
         cloud = trimesh.points.PointCloud(vertices)
         cyl = cloud.convex_hull.bounding_cylinder
-    except RobotModelError:
-        raise
     except Exception as exc:
-        raise RobotModelError(f"{_where(label, el)}: cannot read mesh {str(path)!r} ({type(exc).__name__}: {exc})") from None
+        raise RobotModelError(f"{where}: cannot read mesh {str(path)!r} ({type(exc).__name__}: {exc})") from None
     t = np.asarray(cyl.primitive.transform, dtype=float)
     h = 0.5 * float(cyl.primitive.height)
     axis = t[:3, 2]
     return t[:3, 3] - h * axis, t[:3, 3] + h * axis, float(cyl.primitive.radius)
 
 
-def _collision_shapes(label, link_el, base_dir):
+def _collision_shapes(label, link_el, base_dir, package_dirs=()):
     """[(a, b, r)] in the link's frame for every <collision> of a URDF <link>."""
     out = []
     for coll in link_el.findall("collision"):
@@ -216,7 +216,7 @@ def _collision_shapes(label, link_el, base_dir):
             a[axis], b[axis] = -0.5 * size[axis], 0.5 * size[axis]
             r = 0.5 * float(np.hypot(size[others[0]], size[others[1]]))
         elif shape.tag == "mesh":
-            a, b, r = _mesh_capsule(label, shape, base_dir)
+            a, b, r = _mesh_capsule(label, shape, base_dir, package_dirs)
         else:
             raise RobotModelError(f"{_where(label, shape)}: unknown collision shape <{shape.tag}>; "
                                   f"supported: sphere, cylinder, capsule, box, mesh")
@@ -238,7 +238,7 @@ def collision_from_urdf(robot: Robot, *, srdf=None) -> RobotGeometry:
                               f"([[collision]] in a D-H file, <collision> in a URDF) or with RobotGeometry.from_links")
     label, root = source.label, source.root
     url = root.getroottree().docinfo.URL
-    base_dir = Path(url).parent if url else None
+    base_dir = source.directory if source.directory is not None else (Path(url).parent if url else None)
     links = {el.get("name"): el for el in root.findall("link")}
     children: dict[str, list] = {}
     for joint in root.findall("joint"):
@@ -252,7 +252,7 @@ def collision_from_urdf(robot: Robot, *, srdf=None) -> RobotGeometry:
     base_inv = np.eye(4)
 
     def add(link_name, k, offset, seen):
-        for a, b, r in _collision_shapes(label, links[link_name], base_dir):
+        for a, b, r in _collision_shapes(label, links[link_name], base_dir, source.package_dirs):
             rows.append((k, link_name, offset[:3, :3] @ a + offset[:3, 3], offset[:3, :3] @ b + offset[:3, 3], r))
         for joint in children.get(link_name, []):  # links fixed to this one, off the chain
             child = joint.find("child").get("link")

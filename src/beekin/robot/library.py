@@ -23,7 +23,7 @@ def robot_names() -> list[str]:
 
 
 def load_robot(name: "str | Robot | os.PathLike", *, xacro_args: Mapping[str, object] | None = None,
-               **options) -> Robot:
+               package_dirs=None, **options) -> Robot:
     """A Robot from a built-in name, or from a file.
 
     Files: a D-H table (.toml, .yaml, .yml, .json), a URDF (.urdf), a xacro file expanded to URDF
@@ -34,7 +34,14 @@ def load_robot(name: "str | Robot | os.PathLike", *, xacro_args: Mapping[str, ob
     For URDF, xacro and MJCF files ``base_link=`` and ``tip_link=`` choose the chain (MJCF: body
     names, the tip may also be a site; ``base_body=`` and ``tip=`` work too); in a string they can follow the path as
     ``arm.urdf:TIP`` or ``arm.urdf:BASE:TIP`` (names holding ':' are split where both parts are names). ``xacro_args`` maps xacro argument names to values (``$(arg NAME)``).
+
+    ``package_dirs`` (URDF, xacro and SDF files): folders to look for ``package://PKG/...`` and
+    ``model://NAME/...`` files in, after the robot file's own folder tree and the ROS (and, for
+    ``model://``, Gazebo) search paths; see ``beekin.robot.uris``.
     """
+    from .uris import package_dirs_option
+
+    package_dirs = package_dirs_option(package_dirs)
     if isinstance(name, Robot):
         return name
     if isinstance(name, os.PathLike):
@@ -42,6 +49,8 @@ def load_robot(name: "str | Robot | os.PathLike", *, xacro_args: Mapping[str, ob
     if not isinstance(name, str):
         raise UnknownNameError(f"robot must be a Robot, a name or a file path; got {type(name).__name__}")
     if name in BUILDERS:
+        if package_dirs:
+            raise RobotModelError(f"package_dirs apply to URDF, xacro and SDF robot files, not to the built-in robot {name!r}")
         if name not in _CACHE:
             _CACHE[name] = BUILDERS[name]()
         return _CACHE[name]
@@ -51,6 +60,8 @@ def load_robot(name: "str | Robot | os.PathLike", *, xacro_args: Mapping[str, ob
             f"unknown robot {name!r}; built-in robots: {', '.join(robot_names())}; "
             f"or give a robot file ({', '.join(ROBOT_FILE_SUFFIXES)})"
         )
+    if package_dirs:
+        options["package_dirs"] = package_dirs
     key = _file_key(path, links, xacro_args, options)
     if key is not None and key in _FILE_CACHE:
         robot, included = _FILE_CACHE[key]
@@ -108,6 +119,9 @@ def _load_file(path: str, links, xacro_args, options) -> Robot:
 
             if xacro_args:
                 raise RobotModelError(f"{path}: xacro_args apply to .xacro files, not to an MJCF model")
+            if options.pop("package_dirs", None):
+                raise RobotModelError(f"{path}: package_dirs apply to URDF, xacro and SDF files; MuJoCo finds an "
+                                      f"MJCF model's meshes itself (<compiler meshdir>)")
             for urdf_word, mjcf_word in (("base_link", "base_body"), ("tip_link", "tip")):
                 if urdf_word in options:  # one vocabulary for every chain file
                     options[mjcf_word] = options.pop(urdf_word)
@@ -117,6 +131,8 @@ def _load_file(path: str, links, xacro_args, options) -> Robot:
         return load_urdf(path, xacro_args=xacro_args, **options)
     if xacro_args:
         raise RobotModelError(f"{path}: xacro_args apply to .xacro files, not to a D-H table")
+    if options.pop("package_dirs", None):
+        raise RobotModelError(f"{path}: package_dirs apply to URDF, xacro and SDF files, not to a D-H table")
     from .dh_file import load_dh_file
 
     return load_dh_file(path, **options)

@@ -343,7 +343,8 @@ def _yourdfpy_joints(label: str, source) -> dict:
 
 
 def load_urdf(path, base_link: str | None = None, tip_link: str | None = None, *, name: str | None = None,
-              xacro_args: Mapping[str, object] | None = None, chain: str | None = None) -> Robot:
+              xacro_args: Mapping[str, object] | None = None, chain: str | None = None,
+              package_dirs=None) -> Robot:
     """A Robot from the chain of a URDF file (or a xacro file expanding to one) between two links.
 
     Args:
@@ -357,6 +358,9 @@ def load_urdf(path, base_link: str | None = None, tip_link: str | None = None, *
         xacro_args: xacro argument values, {name: value} for ``$(arg name)`` (xacro files only).
         chain: instead of base_link and tip_link, ``"TIP"`` or ``"BASE:TIP"`` (the text after the file
             name in ``arm.urdf:BASE:TIP``).
+        package_dirs: folders to look for ``package://PKG/...`` meshes in (``DIR/PKG``), after the
+            file's own folder tree and ROS_PACKAGE_PATH / AMENT_PREFIX_PATH (robot/uris.py); or
+            {PKG: folder}. Meshes are read only for the collision geometry.
 
     Only the chain's joints matter: they may be revolute, continuous, prismatic or fixed, with any
     axis; a floating or planar joint inside the chain is refused. A ``<mimic>`` joint of the chain
@@ -366,6 +370,9 @@ def load_urdf(path, base_link: str | None = None, tip_link: str | None = None, *
     are never read. The returned Robot's joints are the chain's moving joints, in order; continuous
     joints get limits [-pi, pi] and wrap.
     """
+    from .uris import package_dirs_option
+
+    package_dirs = package_dirs_option(package_dirs)
     path = Path(path)
     if not path.is_file():
         raise RobotModelError(f"{path}: no such URDF file")
@@ -374,7 +381,8 @@ def load_urdf(path, base_link: str | None = None, tip_link: str | None = None, *
 
         text, includes = expand_xacro_with_includes(path, xacro_args)
         robot = load_urdf_string(text, base_link, tip_link, name=name, label=f"{path} (expanded by xacro)",
-                                 source_name=path.name, chain=chain)
+                                 source_name=path.name, chain=chain, package_dirs=package_dirs,
+                                 directory=path.parent)
         INCLUDED_FILES[robot] = includes
         return robot
     if xacro_args:
@@ -388,13 +396,18 @@ def load_urdf(path, base_link: str | None = None, tip_link: str | None = None, *
     except etree.XMLSyntaxError as exc:
         raise RobotModelError(f"{path}: not valid XML: {exc}") from None
     return _robot_from_tree(str(path), root, lambda: _yourdfpy_joints(str(path), str(path)),
-                            base_link, tip_link, chain, name, path.name, stem=path.stem)
+                            base_link, tip_link, chain, name, path.name, stem=path.stem, directory=path.parent,
+                            package_dirs=package_dirs)
 
 
 def load_urdf_string(text: str, base_link: str | None = None, tip_link: str | None = None, *,
                      name: str | None = None, label: str = "<URDF text>", source_name: str = "URDF text",
-                     chain: str | None = None) -> Robot:
-    """As `load_urdf`, from the URDF's XML `text`; `label` starts every error message."""
+                     chain: str | None = None, package_dirs=None, directory=None) -> Robot:
+    """As `load_urdf`, from the URDF's XML `text`; `label` starts every error message; relative mesh
+    paths and ``package://`` URIs are looked for from `directory` (default: none, only `package_dirs`
+    and the environment's package paths)."""
+    from .uris import package_dirs_option
+
     import io
 
     from lxml import etree
@@ -405,11 +418,13 @@ def load_urdf_string(text: str, base_link: str | None = None, tip_link: str | No
     except etree.XMLSyntaxError as exc:
         raise RobotModelError(f"{label}: not valid XML: {exc}") from None
     return _robot_from_tree(label, root, lambda: _yourdfpy_joints(label, io.BytesIO(data)),
-                            base_link, tip_link, chain, name, source_name)
+                            base_link, tip_link, chain, name, source_name,
+                            directory=None if directory is None else Path(directory),
+                            package_dirs=package_dirs_option(package_dirs))
 
 
 def _robot_from_tree(label: str, root, parsed_joints, base_link, tip_link, chain_spec, name, source_name,
-                     stem=None) -> Robot:
+                     stem=None, directory=None, package_dirs=()) -> Robot:
     tree = _parse_tree(label, root)
     tree_root = check_tree(label, tree.links, tree.parent)
     children = children_of(tree.links, tree.parent)
@@ -437,14 +452,16 @@ def _robot_from_tree(label: str, root, parsed_joints, base_link, tip_link, chain
     robot_name = name or (root.get("name") or stem or "robot")
     robot = from_chain(chain, name=robot_name, source=f"URDF {source_name}, chain {base_link} -> {tip_link}")
     # For the collision geometry (robot/collision.py): the parsed file and the chain's links.
-    CHAIN_SOURCES[robot] = UrdfChainSource(label, root, base_link, tuple(path_links), tuple(chain), tree)
+    CHAIN_SOURCES[robot] = UrdfChainSource(label, root, base_link, tuple(path_links), tuple(chain), tree,
+                                           directory, tuple(package_dirs))
     return robot
 
 
 @dataclass(frozen=True)
 class UrdfChainSource:
     """Where a Robot came from in its URDF: label (the file, for errors), root (the lxml root),
-    base_link, the child links of the chain's joints (path_links), the ChainJoints, the link tree."""
+    base_link, the child links of the chain's joints (path_links), the ChainJoints, the link tree, the
+    folder relative mesh paths start from (None: none) and the package_dirs given."""
 
     label: str
     root: object
@@ -452,6 +469,8 @@ class UrdfChainSource:
     path_links: tuple
     joints: tuple
     tree: object
+    directory: object = None
+    package_dirs: tuple = ()
 
 
 CHAIN_SOURCES: "weakref.WeakKeyDictionary[Robot, UrdfChainSource]" = weakref.WeakKeyDictionary()
