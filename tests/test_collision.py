@@ -355,6 +355,17 @@ def test_scene_file_errors_name_file_line_and_key(tmp_path, edit, match):
     assert str(path) in str(err.value)
 
 
+@pytest.mark.parametrize("text, key", [
+    ('{"margin": 0.1, "margin": 0.2, "obstacle": []}', "margin"),
+    ('{"obstacle": [{"shape": "sphere", "center": [1, 0, 0], "radius": 0.1, "radius": 0.3}]}', "radius"),
+])
+def test_scene_json_with_a_key_given_twice_is_refused(tmp_path, text, key):
+    path = tmp_path / "scene.json"
+    path.write_text(text)
+    with pytest.raises(InvalidInputError, match=f"key '{key}' is given twice"):
+        beekin.load_scene(path)
+
+
 def test_cli_scene_json_and_bad_scene(tmp_path):
     good = tmp_path / "scene.toml"
     good.write_text('margin = 0.01\n[[obstacle]]\nshape = "box"\ncenter = [0.45, 0, 0.62]\nsize = [0.3, 0.6, 0.04]\n')

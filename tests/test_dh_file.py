@@ -1,6 +1,7 @@
 """D-H table files: TOML, YAML and JSON give the robot from_dh gives, and every error names its element."""
 
 import json
+import re
 
 import numpy as np
 import pytest
@@ -143,3 +144,25 @@ def test_malformed_dh_file_names_the_file_and_element(tmp_path, name, text, matc
 def test_missing_dh_file():
     with pytest.raises(RobotModelError, match=r"no_such.toml: no such robot file"):
         beekin.load_robot("no_such.toml")
+
+
+@pytest.mark.parametrize("name, text, line", [
+    ("dup.json", '{"joints": [{"alpha": 0, "a": 0.3, "a": 0.4, "d": 0}]}', None),
+    ("dup.json", '{"name": "a", "joints": [{"alpha": 0, "a": 0.3, "d": 0}], "name": "b"}', None),
+    ("dup.yaml", "joints:\n  - alpha: 0\n    a: 0.3\n    d: 0\n    a: 0.4\n", 5),
+    ("dup.yml", "convention: modified\njoints:\n  - {alpha: 0, a: 0.3, d: 0}\nconvention: standard\n", 4),
+])
+def test_a_key_given_twice_is_refused_in_json_and_yaml(tmp_path, name, text, line):
+    path = tmp_path / name
+    path.write_text(text)
+    key = "a" if "0.4" in text else ("name" if '"b"' in text else "convention")
+    where = f", line {line}" if line else ""
+    with pytest.raises(RobotModelError, match=rf"{re.escape(name)}{where}: .*key '{key}' is given twice"):
+        load_dh_file(path)
+
+
+def test_yaml_merge_keys_may_still_be_overridden(tmp_path):
+    path = tmp_path / "merge.yaml"
+    path.write_text("base: &b {xyz: [0, 0, 1]}\njoints:\n  - {alpha: 0, a: 0.3, d: 0}\ntool:\n  <<: *b\n  xyz: [0, 0, 2]\n")
+    robot = load_dh_file(path)
+    np.testing.assert_allclose(robot.tool[:3, 3], [0, 0, 2]) and np.testing.assert_allclose(robot.base[:3, 3], [0, 0, 1])

@@ -17,7 +17,7 @@ from typing import Iterator
 
 from .exceptions import InvalidInputError
 
-__all__ = ["atomic_path", "check_writable"]
+__all__ = ["atomic_path", "check_writable", "read_text", "safe_load_yaml", "load_json"]
 
 
 def check_writable(path, *, what: str = "output") -> Path:
@@ -102,10 +102,10 @@ def read_text(path, error: type[Exception], what: str = "file") -> str:
 def safe_load_yaml(text: str, error: type[Exception], where: str):
     """yaml.safe_load with a bound: the document's node graph is composed first (aliases stay shared,
     so this is cheap) and refused when its expanded size exceeds MAX_YAML_NODES or an alias refers
-    to its own ancestor; only then is it built into Python objects."""
-    import yaml
-
-    loader = yaml.SafeLoader(text)
+    to its own ancestor; only then is it built into Python objects. A key given twice in one
+    mapping is refused, naming it and its line (YAML forbids it; PyYAML would keep the last value)."""
+    loader = _unique_key_loader()(text)
+    loader.beekin_error, loader.beekin_where = error, where
     try:
         node = loader.get_single_node()
         if node is None:
@@ -141,3 +141,59 @@ def _expanded_size(node, sizes: dict[int, int], open_nodes: set[int], error, whe
     open_nodes.discard(key)
     sizes[key] = total
     return total
+
+
+class DuplicateKeyError(ValueError):
+    """A JSON object or YAML mapping holds one key twice."""
+
+
+def _unique_key_loader():
+    """yaml.SafeLoader refusing a key given twice in one mapping (merge keys ``<<`` may still be
+    overridden by the mapping's own keys, as YAML's merge rule says)."""
+    global _UNIQUE_KEY_LOADER
+    if _UNIQUE_KEY_LOADER is None:
+        import yaml
+
+        class UniqueKeyLoader(yaml.SafeLoader):
+            beekin_error: type[Exception] = ValueError
+            beekin_where: str = "YAML"
+
+            def construct_mapping(self, node, deep=False):
+                if isinstance(node, yaml.MappingNode):
+                    seen = set()
+                    for key_node, _ in node.value:
+                        if key_node.tag == "tag:yaml.org,2002:merge":
+                            continue
+                        key = self.construct_object(key_node, deep=True)
+                        try:
+                            duplicate = key in seen
+                            seen.add(key)
+                        except TypeError:  # an unhashable key: PyYAML's own error follows
+                            continue
+                        if duplicate:
+                            raise self.beekin_error(f"{self.beekin_where}, line {key_node.start_mark.line + 1}: key "
+                                                    f"{key!r} is given twice in one mapping; keep one")
+                return super().construct_mapping(node, deep=deep)
+
+        _UNIQUE_KEY_LOADER = UniqueKeyLoader
+    return _UNIQUE_KEY_LOADER
+
+
+_UNIQUE_KEY_LOADER = None
+
+
+def _unique_pairs(pairs):
+    out = {}
+    for key, value in pairs:
+        if key in out:
+            raise DuplicateKeyError(f"key {key!r} is given twice in one object; keep one")
+        out[key] = value
+    return out
+
+
+def load_json(text: str):
+    """json.loads refusing a key given twice in one object (DuplicateKeyError, a ValueError; json
+    alone would keep the last value without a word)."""
+    import json
+
+    return json.loads(text, object_pairs_hook=_unique_pairs)

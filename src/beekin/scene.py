@@ -32,7 +32,7 @@ from pathlib import Path
 import numpy as np
 
 from ._kernels.collision import Collision, clearances
-from ._files import read_text
+from ._files import load_json, read_text
 from ._validate import MAX_POSITION
 from .exceptions import InvalidInputError
 from .orientation import rpy_to_matrix
@@ -205,7 +205,7 @@ def load_scene(path) -> Scene:
     toml = path.suffix.lower() != ".json"
     kind = "TOML" if toml else "JSON"
     try:
-        data = tomllib.loads(text) if toml else json.loads(text)
+        data = tomllib.loads(text) if toml else load_json(text)
     except tomllib.TOMLDecodeError as exc:
         raise InvalidInputError(f"{path}: not valid TOML: {exc}") from None
     except json.JSONDecodeError as exc:

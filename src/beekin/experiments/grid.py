@@ -144,7 +144,7 @@ def load_grid(source: str | os.PathLike) -> Grid:
     if str(source) == "paper":
         return paper_grid()
     path = Path(source)
-    from .._files import read_text
+    from .._files import load_json, read_text
 
     if not path.is_file():
         raise InvalidInputError(f"cannot read grid file {path}: no such file; give 'paper' or a .toml/.json file")
@@ -152,7 +152,7 @@ def load_grid(source: str | os.PathLike) -> Grid:
     json_file = path.suffix.lower() == ".json"
     if json_file:
         try:
-            data = json.loads(text)
+            data = load_json(text)
         except json.JSONDecodeError as exc:
             raise InvalidInputError(f"{path}, line {exc.lineno}: malformed JSON: {exc.msg}") from None
         except RecursionError:

@@ -37,7 +37,6 @@ Every error names the file and the element (``joints[2].limits``, ``base.rpy``, 
 
 from __future__ import annotations
 
-import json
 import weakref
 from dataclasses import replace
 from pathlib import Path
@@ -56,7 +55,7 @@ FRAME_KEYS = {"xyz", "rpy", "matrix"}
 
 
 def _read(path: Path) -> Any:
-    from .._files import read_text, safe_load_yaml
+    from .._files import load_json, read_text, safe_load_yaml
 
     suffix = path.suffix.lower()
     if suffix not in (".toml", ".yaml", ".yml", ".json"):
@@ -72,7 +71,7 @@ def _read(path: Path) -> Any:
             return tomllib.loads(text)
         if suffix in (".yaml", ".yml"):
             return safe_load_yaml(text, RobotModelError, str(path))
-        return json.loads(text)
+        return load_json(text)
     except RobotModelError:
         raise
     except RecursionError:
