@@ -131,9 +131,11 @@ def test_default_tip_names_the_candidates_where_the_arm_branches(tmp_path):
 
 
 def test_link_names_are_checked(odd_path):
-    with pytest.raises(RobotModelError, match=r"unknown tip link 'tool'; links: root, l0, l1"):
-        load_urdf(odd_path, tip_link="tool")
-    with pytest.raises(RobotModelError, match=r"unknown base link 'bse'; links: root"):
+    with pytest.raises(RobotModelError) as info:  # difflib's three nearest names and the leaves, not every link
+        load_urdf(odd_path, tip_link="tiq")
+    assert str(info.value) == (f"{odd_path}: unknown tip link 'tiq'; nearest: 'tip', 'root', 'l5'; possible tips "
+                               f"(the tree's leaves): tip, camera; or any link below the base")
+    with pytest.raises(RobotModelError, match=r"unknown base link 'bse'; nearest: .*; the tree's root: root$"):
         load_urdf(odd_path, base_link="bse", tip_link="tip")
     with pytest.raises(RobotModelError, match=r"tip link 'camera' is not below base link 'l3': no chain"):
         load_urdf(odd_path, base_link="l3", tip_link="camera")

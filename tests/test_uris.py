@@ -9,13 +9,12 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from conftest import example_robots_dir
 
 import beekin
 from beekin.exceptions import RobotModelError
 from beekin.robot.collision import collision_from_urdf, mesh_file_capsule
 from beekin.robot.uris import resolve_uri
-
-from conftest import example_robots_dir
 
 trimesh = pytest.importorskip("trimesh")
 

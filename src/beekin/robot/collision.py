@@ -210,11 +210,7 @@ def _collision_shapes(label, link_el, base_dir, package_dirs=()):
             size = np.array(_numbers(label, shape, "size", 3))
             if (size <= 0).any():
                 raise RobotModelError(f"{_where(label, shape)}: <box size> must be > 0; got {size.tolist()}")
-            axis = int(np.argmax(size))
-            others = [i for i in range(3) if i != axis]
-            a, b = np.zeros(3), np.zeros(3)
-            a[axis], b[axis] = -0.5 * size[axis], 0.5 * size[axis]
-            r = 0.5 * float(np.hypot(size[others[0]], size[others[1]]))
+            a, b, r = _box_capsule(size)
         elif shape.tag == "mesh":
             a, b, r = _mesh_capsule(label, shape, base_dir, package_dirs)
         else:
@@ -228,10 +224,14 @@ def _collision_shapes(label, link_el, base_dir, package_dirs=()):
 
 
 def collision_from_urdf(robot: Robot, *, srdf=None) -> RobotGeometry:
-    """The collision geometry of a robot loaded from a URDF (beekin.load_robot / load_urdf), with
-    the link pairs of an SRDF file's ``<disable_collisions>`` excluded when `srdf` (a path) is given."""
+    """The collision geometry of a robot loaded from a URDF (beekin.load_robot / load_urdf) or an SDF
+    model, with the link pairs of an SRDF file's ``<disable_collisions>`` excluded when `srdf` (a path)
+    is given."""
+    from . import sdf
     from .urdf import CHAIN_SOURCES
 
+    if robot in sdf.CHAIN_SOURCES:
+        return collision_from_sdf(robot, srdf=srdf)
     source = CHAIN_SOURCES.get(robot)
     if source is None:
         raise RobotModelError(f"robot {robot.name!r} has no collision shapes: give them in its file "
@@ -279,6 +279,96 @@ def collision_from_urdf(robot: Robot, *, srdf=None) -> RobotGeometry:
         add(link_name, k, running, set())
     if len(link_names) != robot.dof + 1:
         raise RobotModelError(f"{label}: the chain's links do not match robot {robot.name!r}")
+    disabled = read_srdf(srdf) if srdf is not None else ()
+    return RobotGeometry._build(robot, rows, link_names, disabled)
+
+
+def _box_capsule(size) -> tuple:
+    """(a, b, r): the capsule around a box of edge lengths `size` (3,) centred at the origin."""
+    axis = int(np.argmax(size))
+    others = [i for i in range(3) if i != axis]
+    a, b = np.zeros(3), np.zeros(3)
+    a[axis], b[axis] = -0.5 * size[axis], 0.5 * size[axis]
+    return a, b, 0.5 * float(np.hypot(size[others[0]], size[others[1]]))
+
+
+def _sdf_capsule(shape, where: str, directory, package_dirs) -> tuple:
+    """(a, b, r) in the shape's frame of one robot/sdf.py collision shape (SDF cylinders and capsules
+    lie along z, their length the cylinder's: a capsule's caps beyond it)."""
+    kind = shape[0]
+    if kind == "sphere":
+        a = b = np.zeros(3)
+        r = float(shape[1])
+    elif kind in ("cylinder", "capsule"):
+        r, length = float(shape[1]), float(shape[2])
+        a, b = np.array([0.0, 0.0, -0.5 * length]), np.array([0.0, 0.0, 0.5 * length])
+    elif kind == "box":
+        size = np.asarray(shape[1], dtype=float)
+        if (size <= 0).any():
+            raise RobotModelError(f"{where}: <box><size> must be > 0; got {size.tolist()}")
+        a, b, r = _box_capsule(size)
+    elif kind == "ellipsoid":
+        radii = np.asarray(shape[1], dtype=float)
+        axis = int(np.argmax(radii))
+        a, b = np.zeros(3), np.zeros(3)
+        r = float(np.max(np.delete(radii, axis)))
+        a[axis], b[axis] = -(radii[axis] - r), radii[axis] - r  # the capsule around the ellipsoid
+    else:  # mesh
+        from .uris import resolve_uri
+
+        path = resolve_uri(shape[1], directory, package_dirs, what="mesh", where=where)
+        a, b, r = mesh_file_capsule(path, shape[2], where)
+    if r < 0:
+        raise RobotModelError(f"{where}: negative radius {r:g}")
+    return a, b, r
+
+
+def collision_from_sdf(robot: Robot, *, srdf=None) -> RobotGeometry:
+    """The collision geometry of a robot loaded from an SDF model (robot/sdf.py): the <collision>
+    shapes of the chain's links and of links welded to them by fixed joints off the chain, as for URDF
+    (ellipsoids as the capsule around them; planes skipped)."""
+    from ..orientation import rotation_z_onto
+    from .sdf import CHAIN_SOURCES, collision_shapes
+
+    source = CHAIN_SOURCES.get(robot)
+    if source is None:
+        raise RobotModelError(f"robot {robot.name!r} was not loaded from an SDF model")
+    rows = []
+
+    def add(link, k, offset, seen):
+        for shape, local, where, directory in collision_shapes(source, link):
+            if shape is None:
+                continue
+            a, b, r = _sdf_capsule(shape, where, directory, source.package_dirs)
+            t = offset @ local
+            rows.append((k, link, t[:3, :3] @ a + t[:3, 3], t[:3, :3] @ b + t[:3, 3], r))
+        for child, child_offset in source.fixed_children.get(link, []):
+            if child not in seen:
+                seen.add(child)
+                add(child, k, offset @ child_offset, seen)
+
+    k, running = -1, np.eye(4)
+    link_names = [source.base_link]
+    if source.base_link in source.links:  # not the world
+        add(source.base_link, -1, running, set())
+    name_next = False
+    for joint, link in source.steps:
+        if joint.kind == "fixed":
+            running = running @ np.asarray(joint.origin, dtype=float)
+        else:
+            align = np.eye(4)
+            axis = np.asarray(joint.axis, dtype=float)
+            align[:3, :3] = rotation_z_onto(axis / np.linalg.norm(axis))
+            k += 1
+            running = align.T.copy()
+            name_next = True
+        if link is not None:
+            if name_next:
+                link_names.append(link)
+                name_next = False
+            add(link, k, running, set())
+    if len(link_names) != robot.dof + 1:
+        raise RobotModelError(f"{source.label}: the chain's links do not match robot {robot.name!r}")
     disabled = read_srdf(srdf) if srdf is not None else ()
     return RobotGeometry._build(robot, rows, link_names, disabled)
 

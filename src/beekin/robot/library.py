@@ -1,4 +1,4 @@
-"""Loading robots: built-in names (the zoo) and robot files (D-H tables, URDF, xacro, MJCF)."""
+"""Loading robots: built-in names (the zoo) and robot files (D-H tables, URDF, xacro, MJCF, SDF)."""
 
 from __future__ import annotations
 
@@ -13,7 +13,8 @@ from .registry import BUILDERS
 _CACHE: dict[str, Robot] = {}
 
 DH_SUFFIXES = (".toml", ".yaml", ".yml", ".json")
-CHAIN_SUFFIXES = (".urdf", ".xacro", ".xml")  # files whose chain can be named as FILE:BASE:TIP
+SDF_SUFFIXES = (".sdf", ".world")
+CHAIN_SUFFIXES = (".urdf", ".xacro", ".xml") + SDF_SUFFIXES  # files whose chain can be named as FILE:BASE:TIP
 ROBOT_FILE_SUFFIXES = DH_SUFFIXES + CHAIN_SUFFIXES
 
 
@@ -27,11 +28,12 @@ def load_robot(name: "str | Robot | os.PathLike", *, xacro_args: Mapping[str, ob
     """A Robot from a built-in name, or from a file.
 
     Files: a D-H table (.toml, .yaml, .yml, .json), a URDF (.urdf), a xacro file expanded to URDF
-    (.xacro, e.g. ``arm.urdf.xacro``; needs the ``xacro`` extra) or a MuJoCo MJCF model (.xml with a
-    ``<mujoco>`` root; needs the ``mujoco`` extra; an .xml with a ``<robot>`` root is read as URDF).
-    A Robot passes through unchanged.
+    (.xacro, e.g. ``arm.urdf.xacro``; needs the ``xacro`` extra), a MuJoCo MJCF model (.xml with a
+    ``<mujoco>`` root; needs the ``mujoco`` extra; an .xml with a ``<robot>`` root is read as URDF) or
+    an SDFormat model (.sdf, or a .world holding one model; ``model=`` names it where there are
+    several; robot/sdf.py). A Robot passes through unchanged.
 
-    For URDF, xacro and MJCF files ``base_link=`` and ``tip_link=`` choose the chain (MJCF: body
+    For URDF, xacro, SDF and MJCF files ``base_link=`` and ``tip_link=`` choose the chain (MJCF: body
     names, the tip may also be a site; ``base_body=`` and ``tip=`` work too); in a string they can follow the path as
     ``arm.urdf:TIP`` or ``arm.urdf:BASE:TIP`` (names holding ':' are split where both parts are names). ``xacro_args`` maps xacro argument names to values (``$(arg NAME)``).
 
@@ -69,9 +71,10 @@ def load_robot(name: "str | Robot | os.PathLike", *, xacro_args: Mapping[str, ob
             return robot
     robot = _load_file(path, links, xacro_args, options)
     if key is not None:
+        from . import sdf
         from .xacro_file import INCLUDED_FILES
 
-        included = _stats(INCLUDED_FILES.get(robot, ()))
+        included = _stats(INCLUDED_FILES.get(robot) or sdf.INCLUDED.get(robot, ()))
         if included is not None:
             if len(_FILE_CACHE) >= _FILE_CACHE_SIZE:
                 _FILE_CACHE.clear()
@@ -111,6 +114,20 @@ def _load_file(path: str, links, xacro_args, options) -> Robot:
     """Read a robot file (no cache)."""
     options = dict(options)
     lower = path.lower()
+    if not lower.endswith(ROBOT_FILE_SUFFIXES):
+        suffix = os.path.splitext(path)[1] or "(none)"
+        raise RobotModelError(f"{path}: unknown robot file type {suffix!r}; robot files: "
+                              f"{', '.join(ROBOT_FILE_SUFFIXES)} (.xml: URDF or MuJoCo MJCF; .world: SDF)")
+    if lower.endswith(SDF_SUFFIXES):
+        from .sdf import load_sdf
+
+        if xacro_args:
+            raise RobotModelError(f"{path}: xacro_args apply to .xacro files, not to an SDF model")
+        if links:
+            options["chain"] = ":".join(links)
+        return load_sdf(path, **options)
+    if "model" in options:
+        raise RobotModelError(f"{path}: model= chooses the model of an SDF file (.sdf, .world)")
     if lower.endswith(CHAIN_SUFFIXES):
         if links:
             options["chain"] = ":".join(links)
@@ -151,14 +168,15 @@ def _xml_root_tag(path: str) -> str | None:
 
 
 def _split_robot_path(text: str) -> "tuple[str | None, list[str]]":
-    """'arm.urdf' -> ('arm.urdf', []); 'arm.urdf:base:tip' -> ('arm.urdf', ['base', 'tip']) when the
-    whole string is not itself a file; (None, []) when `text` names no robot file."""
+    """'arm.urdf' -> ('arm.urdf', []); 'arm.urdf:base:tip' -> ('arm.urdf', ['base:tip']) when the
+    whole string is not itself a file (the loader splits BASE:TIP where both parts are names);
+    (None, []) when `text` names no robot file."""
     if text.lower().endswith(ROBOT_FILE_SUFFIXES) or os.path.isfile(text):
         return text, []
     head, *links = text.split(":")
     for i in range(len(links), 0, -1):  # allow ':' inside the path itself
         path = ":".join([head, *links[: len(links) - i]])
-        rest = links[len(links) - i:]
-        if path.lower().endswith(CHAIN_SUFFIXES) and all(rest):
-            return path, rest
+        rest = text[len(path) + 1:]  # BASE:TIP, whose names may hold ':' (SDF's scoped names a::b)
+        if path.lower().endswith(CHAIN_SUFFIXES) and rest.strip(":"):
+            return path, [rest]
     return None, []

@@ -113,3 +113,25 @@ def split_chain(label: str, spec: str, is_base: Callable[[str], bool], is_tip: C
     if len(parts) == 2:
         return parts[0], parts[1]  # the loader reports which is unknown
     raise RobotModelError(f"{label}: the chain {spec!r} names no base and tip {what}s of the file (TIP or BASE:TIP)")
+
+
+def unknown_link_error(label: str, role: str, name: str, nodes: Sequence[str],
+                       children: Mapping[str, Sequence[str]] | None = None, what: str = "link",
+                       limit: int = 12) -> str:
+    """The message for an unknown base or tip `name`: the three nearest names (difflib) and the
+    possible tips (the leaves of the tree, or the root for a base), not the full list."""
+    import difflib
+
+    nodes = list(nodes)
+    near = difflib.get_close_matches(name, nodes, n=3, cutoff=0.0)
+    text = f"{label}: unknown {role} {what} {name!r}; nearest: {', '.join(map(repr, near))}"
+    if children is not None:
+        if role == "tip":
+            ends = [n for n in nodes if not children.get(n)]
+            shown = ", ".join(ends[:limit]) + (f", ... ({len(ends)} in all)" if len(ends) > limit else "")
+            text += f"; possible tips (the tree's leaves): {shown}; or any {what} below the base"
+        else:
+            inner = {c for kids in children.values() for c in kids}
+            roots = [n for n in nodes if n not in inner]
+            text += f"; the tree's root: {', '.join(roots)}"
+    return text

@@ -23,7 +23,7 @@ import numpy as np
 from ..exceptions import RobotModelError
 from ..orientation import rotation_z_onto, rpy_to_matrix
 from .model import PRISMATIC, REVOLUTE, JointCoupling, Robot
-from .trees import check_tree, children_of, default_tip, path_between, split_chain
+from .trees import check_tree, children_of, default_tip, path_between, split_chain, unknown_link_error
 
 JOINT_KINDS = ("revolute", "continuous", "prismatic", "fixed")
 
@@ -432,15 +432,14 @@ def _robot_from_tree(label: str, root, parsed_joints, base_link, tip_link, chain
         if base_link is not None or tip_link is not None:
             raise RobotModelError(f"{label}: give the chain either as {chain_spec!r} or as base and tip links, not both")
         base_link, tip_link = split_chain(label, chain_spec, children.__contains__, children.__contains__)
-    valid = ", ".join(tree.links)
     if base_link is None:
         base_link = tree_root
     elif base_link not in children:
-        raise RobotModelError(f"{label}: unknown base link {base_link!r}; links: {valid}")
+        raise RobotModelError(unknown_link_error(label, "base", base_link, tree.links, children))
     if tip_link is None:
         tip_link = default_tip(label, base_link, children, lambda link: _is_moving(tree.joint_into[link]))
     elif tip_link not in children:
-        raise RobotModelError(f"{label}: unknown tip link {tip_link!r}; links: {valid}")
+        raise RobotModelError(unknown_link_error(label, "tip", tip_link, tree.links, children))
     path_links = path_between(label, base_link, tip_link, tree.parent)
     elements = [tree.joint_into[link] for link in path_links]
     for joint in elements:  # check the chain's joints from the XML first: errors with line numbers

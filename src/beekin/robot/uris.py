@@ -21,8 +21,8 @@ every place looked.
 from __future__ import annotations
 
 import os
+from collections.abc import Iterable, Mapping, Sequence
 from pathlib import Path
-from typing import Iterable, Mapping, Sequence
 from urllib.parse import unquote
 
 from ..exceptions import RobotModelError
@@ -56,7 +56,7 @@ def package_dirs_option(value) -> tuple:
     return tuple(out)
 
 
-def _split(uri: str) -> "tuple[str, str, str]":
+def _split(uri: str) -> tuple[str, str, str]:
     """(scheme, package, rest) of 'package://PKG/REST' / 'model://NAME/REST'; scheme '' otherwise."""
     for scheme in ("package", "model"):
         prefix = f"{scheme}://"
@@ -75,8 +75,8 @@ def _env_dirs(names: Iterable[str]) -> list[Path]:
     return out
 
 
-def package_candidates(package: str, rest: str, base_dir: "Path | None", package_dirs: Sequence = (),
-                       scheme: str = "package") -> "list[tuple[str, Path]]":
+def package_candidates(package: str, rest: str, base_dir: Path | None, package_dirs: Sequence = (),
+                       scheme: str = "package") -> list[tuple[str, Path]]:
     """Every place `package`/`rest` is looked for, in order: [(where it comes from, path)]."""
     out: list[tuple[str, Path]] = []
 
@@ -111,7 +111,7 @@ def package_candidates(package: str, rest: str, base_dir: "Path | None", package
     return unique
 
 
-def resolve_uri(uri: str, base_dir: "Path | str | None", package_dirs: Sequence = (), *, what: str = "file",
+def resolve_uri(uri: str, base_dir: Path | str | None, package_dirs: Sequence = (), *, what: str = "file",
                 where: str = "", directory: bool = False) -> Path:
     """The existing file (or folder, with `directory`) that `uri` names, as explained in the module
     docstring; `where` starts the error message (file and line), `what` names the thing ("mesh")."""
