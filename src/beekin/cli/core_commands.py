@@ -117,7 +117,7 @@ def cmd_robots(args: argparse.Namespace) -> int:
             return 0
         from .show_robot import show_robot
 
-        return show_robot(robot)
+        return show_robot(robot, args.show)
     if args.json:
         print_json([{**robot_json(load_robot(name)), "name": name} for name in robot_names()])
         return 0

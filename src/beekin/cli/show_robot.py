@@ -18,15 +18,50 @@ def _joint_text(robot: Robot, i: int, value: float) -> str:
     return f"{value:.4g} m" if robot.dof_types[i] == PRISMATIC else f"{np.rad2deg(value):.4g}°"
 
 
-def show_robot(robot: Robot) -> int:
+def robot_title(asked: str, robot: Robot) -> str:
+    """How a robot is titled: a built-in one by its name, one from a file by the file (and the name inside
+    it), so that a file's robot called "panda" is never taken for the zoo's."""
+    from ..robot.library import robot_names
+
+    if isinstance(asked, str) and asked in robot_names() and asked == robot.name:
+        return f"{robot.name} (built-in)"
+    import os
+
+    path = os.fspath(asked) if not isinstance(asked, str) else asked
+    return f"{path} (robot {robot.name!r} of the file)"
+
+
+def _tip_lines(asked: str, robot: Robot) -> list[str]:
+    """The tip frame in words; for a zoo robot modelled on a community file, where that file's usual tip
+    frames lie in it (measured by benchmarks/zoo_frames.py)."""
+    from ..robot.library import robot_names
+    from ..robot.zoo import COMMUNITY_FRAMES, TIP_FRAMES
+
+    if not (isinstance(asked, str) and asked in robot_names()):
+        tip = robot.source.rpartition(" -> ")[2] if " -> " in robot.source else None
+        return [f"tip frame: link {tip!r} of the file" + (" with the tool" if not np.allclose(robot.tool, np.eye(4)) else "")] \
+            if tip else []
+    lines = [f"tip frame (what fk returns and solve places): {TIP_FRAMES[asked]}"] if asked in TIP_FRAMES else []
+    entry = COMMUNITY_FRAMES.get(asked)
+    if entry is not None:
+        lines.append(f"{entry['label']}, joint values the same, its frames in this tip frame:")
+        for frame, offset in entry["frames"].items():
+            lines.append(f"  {frame}: {_frame_text(offset)}")
+    return lines
+
+
+def show_robot(robot: Robot, asked: str | None = None) -> int:
     from rich.console import Console
     from rich.markup import escape
     from rich.table import Table
 
+    asked = robot.name if asked is None else asked
     console = Console()
-    console.print(f"[bold]{escape(robot.name)}[/bold]: {robot.dof} joints, convention {robot.convention}")
+    console.print(f"[bold]{escape(robot_title(asked, robot))}[/bold]: {robot.dof} joints, convention {robot.convention}")
     if robot.source:
         console.print(f"source: {robot.source}", markup=False)
+    for line in _tip_lines(asked, robot):
+        console.print(line, markup=False)
     table = Table(title="joints")
     table.add_column("#")
     table.add_column("name")

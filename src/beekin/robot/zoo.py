@@ -172,3 +172,37 @@ def iiwa14() -> Robot:
             "(as in rtb-data; roboticstoolbox.models.URDF.LBR, whose qr pose is used), chain base_link -> tool0"
         ),
     )
+
+
+# --------------------------------------------------------------------------- tip frames, in words
+
+# The tip frame of each zoo robot (what beekin.fk returns), for `beekin robots --show NAME`.
+TIP_FRAMES = {
+    "puma560": "frame {6} of the paper's Table 1 (Craig's modified D-H): at the wrist centre, where joints "
+               "4, 5 and 6 meet; no tool offset",
+    "puma560_corke": "standard D-H frame 6 of the toolbox model: at the wrist centre; no tool offset",
+    "stanford": "standard D-H frame 6 of the toolbox model: at the wrist centre; no tool offset",
+    "ur5": "standard D-H frame 6 of the toolbox model: the tool flange, on the last joint's axis",
+    "panda": "the toolbox model's tool frame: D-H frame 7 (the flange) then TransZ(0.103) RotZ(-pi/4), the "
+             "centre between the fingers of Franka's hand",
+    "iiwa14": "tool0 of the ROS-Industrial file: link_7 then TransZ(0.126), the flange",
+}
+
+# Zoo robots modelled on a community file: where that file's usual tip frames lie relative to the zoo
+# robot's tip frame, as (4, 4) [m] in the tip frame, measured by benchmarks/zoo_frames.py (fk_zoo(q)^-1
+# @ base_in_zoo^-1 @ T_file(q), the same at 200 random configurations) and checked by tests/test_zoo.py.
+COMMUNITY_FRAMES = {
+    "panda": {
+        "label": "example-robot-data's panda.urdf",
+        "file": "example-robot-data:cmeel.prefix/share/example-robot-data/robots/panda_description/urdf/panda.urdf",
+        "base": "panda_link0", "base_in_zoo": np.eye(4),
+        "frames": {"panda_link8": trans(z=-0.103) @ rot_z(_PI / 4), "panda_hand": trans(z=-0.103),
+                   "panda_hand_tcp": trans(z=0.0004)},
+    },
+    "iiwa14": {
+        "label": "the ROS-Industrial lbr_iiwa_14_r820.urdf (as in rtb-data)",
+        "file": "rtb-data:rtbdata/xacro/kuka_description/kuka_lbr_iiwa/urdf/lbr_iiwa_14_r820.urdf",
+        "base": "base_link", "base_in_zoo": np.eye(4),
+        "frames": {"link_7": trans(z=-0.126), "tool0": np.eye(4)},
+    },
+}
