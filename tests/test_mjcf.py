@@ -164,6 +164,21 @@ def test_unlimited_slide_coupled_joints_and_bad_files(tmp_path, small_path):
         load_mjcf(tmp_path / "nothere.xml")
 
 
+@pytest.mark.parametrize("edit, match", [
+    (('<body name="link1" pos="0 0 0.2"', '<body name="link1" pos="0 0 1e155"'), r"body 'link1' pos .* beyond 1e\+06 m"),
+    (('range="-150 150" pos="0.01 0.02 0.03"', 'range="-150 150" pos="0.01 3e6 0.03"'), r"joint 'j1' pos .* beyond 1e\+06 m"),
+    (('range="-0.1 0.3"', 'range="-1e300 1e300"'), r"joint 'j2b' range .* beyond 1e\+06 m"),
+    (('range="-90 120"', 'range="-1e300 1e300"'), r"joint 'j3' range .* beyond 1e\+06 rad"),
+    (('<site name="tool" pos="0.02 0 0.08"', '<site name="tool" pos="0.02 0 -4e7"'), r"site 'tool' pos .* beyond 1e\+06 m"),
+])
+def test_mjcf_numbers_beyond_the_model_bounds_are_refused(tmp_path, edit, match):
+    path = tmp_path / "far.xml"
+    assert edit[0] in SMALL
+    path.write_text(SMALL.replace(*edit))
+    with pytest.raises(RobotModelError, match=r"far.xml: " + match):
+        load_mjcf(path, "world", "tool")
+
+
 def test_xml_with_a_robot_root_is_read_as_urdf(tmp_path):
     path = tmp_path / "arm.xml"
     path.write_text('<robot name="x"><link name="a"/><link name="b"/><joint name="j" type="continuous">'

@@ -198,6 +198,39 @@ def test_malformed_urdf_names_the_file_and_element(tmp_path, text, match):
         load_urdf(path)
 
 
+@pytest.mark.parametrize("body, kind, match", [
+    ('<origin xyz="1e155 0 0"/><limit lower="0" upper="1"/>', "revolute", r"<origin xyz='1e155 0 0'>: beyond 1e\+06 m"),
+    ('<origin xyz="0 -2e6 0"/>', "continuous", r"<origin xyz='0 -2e6 0'>: beyond 1e\+06 m"),
+    ('<origin rpy="0 1e300 0"/><limit lower="0" upper="1"/>', "revolute", r"<origin rpy='0 1e300 0'>: beyond 1e\+06 rad"),
+    ('<limit lower="-1e300" upper="1e300"/>', "revolute", r"<limit lower='-1e300'>: beyond 1e\+06 rad"),
+    ('<limit lower="0" upper="3e7"/>', "prismatic", r"<limit upper='3e7'>: beyond 1e\+06 m"),
+    ('<limit lower="-1e300" upper="1e300"/>', "prismatic", r"<limit lower='-1e300'>: beyond 1e\+06 m"),
+])
+def test_urdf_numbers_beyond_the_model_bounds_are_refused_naming_the_element(tmp_path, body, kind, match):
+    path = tmp_path / "far.urdf"
+    path.write_text(_joint(body, kind=kind))
+    with pytest.raises(RobotModelError, match=r"far.urdf: line 1: joint 'j': " + match):
+        load_urdf(path)
+
+
+def test_every_robot_model_keeps_lengths_and_limits_within_one_bound():
+    from beekin.robot.model import MAX_ANGLE, MAX_LENGTH
+    from beekin.robot.urdf import ChainJoint, from_chain, origin_transform
+
+    far = origin_transform([MAX_LENGTH * 3, 0, 0])
+    with pytest.raises(RobotModelError, match=r"pre\[0\] has an offset of 3e\+06 m; lengths beyond 1e\+06 m"):
+        from_chain([ChainJoint("j", "revolute", far, (0, 0, 1), -1, 1)])
+    with pytest.raises(RobotModelError, match=r"joint 'j' upper limit 1e\+300 rad is beyond 1e\+06 rad"):
+        from_chain([ChainJoint("j", "revolute", np.eye(4), (0, 0, 1), -1, 1e300)])
+    with pytest.raises(RobotModelError, match=r"joint 'j' lower limit -2e\+06 m is beyond 1e\+06 m"):
+        from_chain([ChainJoint("j", "prismatic", np.eye(4), (0, 0, 1), -2e6, 1)])
+    with pytest.raises(RobotModelError, match=r"tool has an offset"):
+        beekin.load_robot("puma560").with_tool(origin_transform([0, 0, -5e6]))
+    ok = from_chain([ChainJoint("j", "prismatic", origin_transform([MAX_LENGTH, 0, 0]), (0, 0, 1), -MAX_LENGTH, MAX_LENGTH),
+                     ChainJoint("k", "revolute", np.eye(4), (0, 0, 1), -MAX_ANGLE, MAX_ANGLE)])
+    assert np.all(np.isfinite(beekin.fk(ok, [1e6, 1e6])))
+
+
 def test_missing_file_and_unknown_name(tmp_path):
     with pytest.raises(RobotModelError, match=r"nothere.urdf: no such URDF file"):
         beekin.load_robot(str(tmp_path / "nothere.urdf"))

@@ -45,7 +45,7 @@ from typing import Any
 import numpy as np
 
 from ..exceptions import RobotModelError
-from .model import Robot, from_dh
+from .model import MAX_LENGTH, Robot, from_dh
 from .urdf import origin_transform
 
 TOP_KEYS = {"name", "convention", "angle_unit", "source", "joints", "base", "tool", "poses", "collision"}
@@ -81,8 +81,8 @@ def _read(path: Path) -> Any:
         raise RobotModelError(f"{path}: not valid {suffix[1:].upper()}: {detail}") from None
 
 
-MAX_LENGTH = 1e6
-"""The largest length a robot file may hold [m] (a, d, base/tool xyz, prismatic limits)."""
+# MAX_LENGTH (model.py): the one bound on the lengths of every robot format [m]; angles in the file's
+# unit are bounded by the same figure.
 
 
 def _number(path: Path, where: str, value, bound: float = MAX_LENGTH) -> float:

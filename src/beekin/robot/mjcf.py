@@ -19,7 +19,7 @@ from pathlib import Path
 import numpy as np
 
 from ..exceptions import RobotModelError
-from .model import Robot
+from .model import MAX_ANGLE, MAX_LENGTH, Robot
 from .trees import check_tree, children_of, default_tip, path_between, split_chain
 from .urdf import ChainJoint, from_chain
 
@@ -53,6 +53,15 @@ def _translation(vector) -> np.ndarray:
     out = np.eye(4)
     out[:3, 3] = vector
     return out
+
+
+def _within(label: str, what: str, values, bound: float, unit: str) -> None:
+    """The one bound of robot/model.py on a number of the compiled model, named by `what`."""
+    values = np.asarray(values, dtype=float).ravel()
+    if not np.all(np.isfinite(values)):
+        raise RobotModelError(f"{label}: {what} {values.tolist()} is not finite")
+    if np.any(np.abs(values) > bound):
+        raise RobotModelError(f"{label}: {what} {values.tolist()} is beyond {bound:g} {unit}; refusing it")
 
 
 def compile_mjcf(path):
@@ -121,6 +130,7 @@ def load_mjcf(path, base_body: str | None = None, tip: str | None = None, *, nam
         if site < 0:
             raise RobotModelError(f"{label}: unknown tip {tip!r}: neither a body nor a site; bodies: {valid}")
         tip_body = names[int(model.site_bodyid[site])]
+        _within(label, f"site {tip!r} pos", model.site_pos[site], MAX_LENGTH, "m")
         site_pose = _pose(mujoco, model.site_pos[site], model.site_quat[site])
     coupled = {}  # follower joint id -> (equality index, leader joint id, polycoef)
     for e in range(model.neq):
@@ -131,6 +141,7 @@ def load_mjcf(path, base_body: str | None = None, tip: str | None = None, *, nam
     chain: list[ChainJoint] = []
     for body_name in path_between(label, base_body, tip_body, parent, what="body"):
         b = index[body_name]
+        _within(label, f"body {body_name!r} pos", model.body_pos[b], MAX_LENGTH, "m")
         chain.append(ChainJoint(body_name, "fixed", _pose(mujoco, model.body_pos[b], model.body_quat[b])))
         for j in range(int(model.body_jntadr[b]), int(model.body_jntadr[b] + model.body_jntnum[b])):
             jname = mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_JOINT, j) or f"<unnamed joint {j}>"
@@ -145,6 +156,11 @@ def load_mjcf(path, base_body: str | None = None, tip: str | None = None, *, nam
             axis = np.array(model.jnt_axis[j], dtype=float)
             ref = float(model.qpos0[model.jnt_qposadr[j]])
             limited = bool(model.jnt_limited[j])
+            bound, unit = (MAX_ANGLE, "rad") if kind == "hinge" else (MAX_LENGTH, "m")
+            _within(label, f"joint {jname!r} pos", model.jnt_pos[j], MAX_LENGTH, "m")
+            _within(label, f"joint {jname!r} ref", ref, bound, unit)
+            if limited:
+                _within(label, f"joint {jname!r} range", model.jnt_range[j], bound, unit)
             lower, upper = (float(model.jnt_range[j][0]), float(model.jnt_range[j][1])) if limited else (-np.pi, np.pi)
             if limited and not lower < upper:
                 raise RobotModelError(f"{label}: joint {jname!r} range [{lower:g}, {upper:g}] is empty; lower must be < upper")

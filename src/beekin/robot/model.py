@@ -23,6 +23,17 @@ from .transforms import is_homogeneous, rot_x, rot_z, trans
 
 REVOLUTE = 0
 PRISMATIC = 1
+
+MAX_LENGTH = 1e6
+"""The largest length any robot model may hold [m]: the offset of every fixed transform (D-H a and d,
+URDF and MJCF origins, base and tool), prismatic limits and mimic offsets. One rule for every
+format (D-H, URDF, xacro, MJCF, SDF); beyond it forward kinematics loses all precision or overflows."""
+
+MAX_ANGLE = 1e6
+"""The largest revolute limit or angular offset any robot model may hold [rad] (the same figure)."""
+
+MAX_MULTIPLIER = 1e6
+"""The largest mimic multiplier |k| of a joint coupling."""
 _JOINT_TYPE_CODES = {"revolute": REVOLUTE, "r": REVOLUTE, "prismatic": PRISMATIC, "p": PRISMATIC}
 CONVENTIONS = ("standard", "modified")
 
@@ -100,6 +111,7 @@ class Robot:
         if not np.all(np.isin(types, (REVOLUTE, PRISMATIC))):
             raise RobotModelError(f"robot {self.name!r}: joint types must be 0 (revolute) or 1 (prismatic)")
         object.__setattr__(self, "joint_types", _frozen(types))
+        self._check_magnitudes(m)
         for i in range(n):
             if not self.lower[i] < self.upper[i]:
                 raise RobotModelError(
@@ -125,6 +137,33 @@ class Robot:
                 raise RobotModelError(f"robot {self.name!r}: named pose {pose_name!r} has {pose.size} values, expected {n}")
             poses[pose_name] = _frozen(pose)
         object.__setattr__(self, "named_poses", MappingProxyType(poses))
+
+    def _check_magnitudes(self, m: int) -> None:
+        """Every length within MAX_LENGTH [m] and every revolute limit within MAX_ANGLE [rad]."""
+        frames = [(f"pre[{i}]", self.pre[i]) for i in range(m)] + [(a, getattr(self, a)) for a in ("post", "base", "tool")]
+        for label, frame in frames:
+            far = np.abs(frame[:3, 3])
+            if np.any(far > MAX_LENGTH):
+                raise RobotModelError(f"robot {self.name!r}: {label} has an offset of {frame[:3, 3][np.argmax(far)]:g} m; "
+                                      f"lengths beyond {MAX_LENGTH:g} m are refused")
+        types = self.joint_types if self.coupling is None else self.joint_types[self.coupling.independent]
+        for i in range(len(self.lower)):
+            prismatic = types[i] == PRISMATIC
+            bound, unit = (MAX_LENGTH, "m") if prismatic else (MAX_ANGLE, "rad")
+            for side, value in (("lower", self.lower[i]), ("upper", self.upper[i])):
+                if abs(value) > bound:
+                    name = self.joint_names[i] if len(self.joint_names) == len(self.lower) else f"{i + 1}"
+                    raise RobotModelError(f"robot {self.name!r}: joint {name!r} {side} limit {value:g} {unit} is beyond "
+                                          f"{bound:g} {unit} ({'prismatic' if prismatic else 'revolute'} limits are "
+                                          f"bounded by {bound:g} {unit}); refusing it")
+        if self.coupling is not None:
+            c = self.coupling
+            for i in range(m):
+                bound = MAX_LENGTH if self.joint_types[i] == PRISMATIC else MAX_ANGLE
+                if abs(c.multiplier[i]) > MAX_MULTIPLIER or abs(c.offset[i]) > bound:
+                    raise RobotModelError(f"robot {self.name!r}: mimic joint {c.names[i] if c.names else i!r} has multiplier "
+                                          f"{c.multiplier[i]:g} and offset {c.offset[i]:g}; beyond {MAX_MULTIPLIER:g} "
+                                          f"and {bound:g} they are refused")
 
     def __reduce__(self):
         # pickled and deep-copied field by field: the named poses travel as a plain dict (a
@@ -212,8 +251,8 @@ def _replace(robot: Robot, **changes) -> Robot:
     return replace(robot, **changes)
 
 
-MAX_DH_LENGTH = 1e6
-"""The largest D-H length a or d [m] beekin accepts (as in robot files): beyond it FK overflows."""
+MAX_DH_LENGTH = MAX_LENGTH
+"""The largest D-H length a or d [m] beekin accepts (MAX_LENGTH, as everywhere)."""
 
 
 def _float_array(value, name: str, what: str) -> np.ndarray:

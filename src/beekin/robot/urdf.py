@@ -22,7 +22,7 @@ import numpy as np
 
 from ..exceptions import RobotModelError
 from ..orientation import rotation_z_onto, rpy_to_matrix
-from .model import PRISMATIC, REVOLUTE, JointCoupling, Robot
+from .model import MAX_ANGLE, MAX_LENGTH, MAX_MULTIPLIER, PRISMATIC, REVOLUTE, JointCoupling, Robot
 from .trees import check_tree, children_of, default_tip, path_between, split_chain, unknown_link_error
 
 JOINT_KINDS = ("revolute", "continuous", "prismatic", "fixed")
@@ -194,6 +194,8 @@ def couple_mimic_joints(name: str, moving: Sequence[ChainJoint], types, lower, u
 # --------------------------------------------------------------------------- URDF files
 
 URDF_JOINT_TYPES = JOINT_KINDS + ("floating", "planar")
+_LIMIT_BOUND = {"prismatic": (MAX_LENGTH, "m"), "revolute": (MAX_ANGLE, "rad"), "continuous": (MAX_ANGLE, "rad"),
+                "fixed": (MAX_ANGLE, "rad")}  # limits and mimic offsets, by joint type
 
 
 def _where(label: str, element) -> str:
@@ -201,7 +203,8 @@ def _where(label: str, element) -> str:
     return f"{label}: line {line}" if line else f"{label}"
 
 
-def _floats(label: str, element, attr: str, count: int, default: str | None, what: str) -> np.ndarray:
+def _floats(label: str, element, attr: str, count: int, default: str | None, what: str,
+            bound: tuple[float, str] | None = None) -> np.ndarray:
     text = element.get(attr, default)
     if text is None:
         raise RobotModelError(f"{_where(label, element)}: {what} <{element.tag}> needs attribute {attr!r}")
@@ -211,6 +214,9 @@ def _floats(label: str, element, attr: str, count: int, default: str | None, wha
         raise RobotModelError(f"{_where(label, element)}: {what} <{element.tag} {attr}={text!r}>: not {count} numbers") from None
     if values.shape != (count,) or not np.all(np.isfinite(values)):
         raise RobotModelError(f"{_where(label, element)}: {what} <{element.tag} {attr}={text!r}>: need {count} finite numbers")
+    if bound is not None and np.any(np.abs(values) > bound[0]):  # the one bound of robot/model.py
+        raise RobotModelError(f"{_where(label, element)}: {what} <{element.tag} {attr}={text!r}>: beyond "
+                              f"{bound[0]:g} {bound[1]}; refusing it")
     return values
 
 
@@ -291,16 +297,16 @@ def _chain_joint(label: str, joint, by_name: Mapping[str, object] | None) -> Cha
     if mimic_el is not None and kind != "fixed":
         if not mimic_el.get("joint"):
             raise RobotModelError(f"{_where(label, mimic_el)}: joint {jname!r} <mimic> needs attribute 'joint' (the leader)")
-        mimic = (mimic_el.get("joint"), float(_floats(label, mimic_el, "multiplier", 1, "1", what)[0]),
-                 float(_floats(label, mimic_el, "offset", 1, "0", what)[0]))
+        mimic = (mimic_el.get("joint"), float(_floats(label, mimic_el, "multiplier", 1, "1", what, (MAX_MULTIPLIER, ""))[0]),
+                 float(_floats(label, mimic_el, "offset", 1, "0", what, _LIMIT_BOUND[kind])[0]))
         if mimic[0] == jname:
             raise RobotModelError(f"{_where(label, mimic_el)}: joint {jname!r} mimics itself")
     origin_el = joint.find("origin")
     if origin_el is None:
         origin = np.eye(4)
     else:
-        origin = origin_transform(_floats(label, origin_el, "xyz", 3, "0 0 0", what),
-                                  _floats(label, origin_el, "rpy", 3, "0 0 0", what))
+        origin = origin_transform(_floats(label, origin_el, "xyz", 3, "0 0 0", what, (MAX_LENGTH, "m")),
+                                  _floats(label, origin_el, "rpy", 3, "0 0 0", what, (MAX_ANGLE, "rad")))
     axis_el = joint.find("axis")
     axis = np.array([1.0, 0.0, 0.0]) if axis_el is None else _floats(label, axis_el, "xyz", 3, None, what)
     if kind != "fixed" and np.linalg.norm(axis) < 1e-12:
@@ -310,8 +316,8 @@ def _chain_joint(label: str, joint, by_name: Mapping[str, object] | None) -> Cha
         limit = joint.find("limit")
         if limit is None:
             raise RobotModelError(f"{_where(label, joint)}: {kind} joint {jname!r} needs <limit lower=... upper=...>")
-        lower = float(_floats(label, limit, "lower", 1, "0", what)[0])
-        upper = float(_floats(label, limit, "upper", 1, "0", what)[0])
+        lower = float(_floats(label, limit, "lower", 1, "0", what, _LIMIT_BOUND[kind])[0])
+        upper = float(_floats(label, limit, "upper", 1, "0", what, _LIMIT_BOUND[kind])[0])
         if not lower < upper:
             raise RobotModelError(f"{_where(label, limit)}: joint {jname!r} limits lower {lower:g} >= upper {upper:g}; lower must be < upper")
     if by_name is not None and jname in by_name:
