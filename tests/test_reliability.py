@@ -223,6 +223,41 @@ def test_markup_in_robot_names_prints_literally(tmp_path, capsys):
     assert "\x1b]8;" not in out  # no hyperlink escape sequence
 
 
+@pytest.mark.parametrize("command", [["robots", "--show", "FILE"], ["solve", "FILE", "--position", "0.4", "0.1", "0"],
+                                     ["fk", "FILE", "0", "0"], ["solve", "FILE", "--position", "0.4", "0.1", "0", "--all"]])
+def test_emoji_codes_markup_and_escapes_in_names_print_literally(tmp_path, capsys, monkeypatch, command):
+    monkeypatch.setenv("COLUMNS", "250")  # no cell of rich's tables cut short
+    path = tmp_path / ":x:arm[bold].toml"
+    path.write_text(ARM.replace("NAME", "root:x:0:smile:[red]R[/red]\\u001b]8;;https://evil.example\\u0007")
+                    .replace("JOINT", ":thumbs_up:[link=https://evil.example]J[/link]")
+                    + '[poses]\n":heart:[b]home" = [0, 0]\n')
+    code, out, err = cli(capsys, *[str(path) if a == "FILE" else a for a in command])
+    assert code in (0, 1), err
+    assert "root:x:0:smile:[red]R[/red]\\x1b]8;;https://evil.example\\x07" in out
+    if command[0] == "robots":
+        assert ":x:arm[bold].toml" in out and ":thumbs_up:[link=https://evil.example]J[/link]" in out
+        assert ":heart:[b]home" in out
+    assert not {"\u274c", "\U0001f604", "\U0001f44d", "\u2764", "\x1b", "\x07"} & set(out + err)
+
+
+def test_obstacle_names_print_literally(tmp_path, capsys, monkeypatch):
+    from pathlib import Path
+
+    monkeypatch.setenv("COLUMNS", "250")
+    scene = tmp_path / "scene.toml"
+    scene.write_text('[[obstacle]]\nname = ":x:[link=https://evil.example]board[/link]"\nshape = "box"\n'
+                     'center = [0.45, 0, 0.62]\nsize = [0.3, 0.6, 0.04]\n')
+    robot = Path(__file__).parent / "data" / "collision_arm.urdf"
+    code, out, err = cli(capsys, "solve", str(robot), "--position", "0.55", "0", "0.25", "--scene", str(scene))
+    assert code in (0, 1), err
+    assert ":x:[link=https://evil.example]board[/link]" in out and "\x1b" not in out and "\u274c" not in out
+
+
+def test_cli_errors_show_control_characters_as_escapes(tmp_path, capsys):
+    code, out, err = cli(capsys, "fk", str(tmp_path / "no\x1b]0;title\x07\nsuch.toml"), "0")
+    assert code == 2 and err.count("\n") == 1 and "\x1b" not in err and "\\x1b]0;title\\x07\\nsuch.toml" in err
+
+
 # ---- budgets -----------------------------------------------------------------------------------
 
 @pytest.mark.parametrize("options", [{}, {"central_starts": 0}, {"q_ref": [0.1] * 6, "posture_weight": 0.1}])

@@ -8,6 +8,7 @@ import sys
 
 from ..exceptions import BeekinError
 from . import batch_commands, compare_command, core_commands, plot_command, study_commands, view_command
+from .output import plain
 
 # Sub-command modules, in the order `beekin --help` lists them.
 COMMAND_MODULES = [core_commands, batch_commands, plot_command, compare_command, study_commands, view_command]
@@ -36,7 +37,7 @@ def main(argv: list[str] | None = None) -> int:
     try:
         return int(args.func(args) or 0)
     except BeekinError as exc:
-        print(f"beekin {args.command}: error: {exc}", file=sys.stderr)
+        print(f"beekin {args.command}: error: {plain(exc)}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:
         print(f"beekin {args.command}: interrupted", file=sys.stderr)
@@ -45,7 +46,7 @@ def main(argv: list[str] | None = None) -> int:
         return 0
     except OSError as exc:  # a file that cannot be read or written: one line, like any bad input
         where = f" {exc.filename}" if getattr(exc, "filename", None) else ""
-        print(f"beekin {args.command}: error: cannot access{where}: {exc.strerror or exc}", file=sys.stderr)
+        print(plain(f"beekin {args.command}: error: cannot access{where}: {exc.strerror or exc}"), file=sys.stderr)
         return 2
 
 

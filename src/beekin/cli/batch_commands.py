@@ -14,6 +14,7 @@ from ..path import solve_path
 from ..targets_io import (DEFAULT_CHUNK_ROWS, ChunkedTableWriter, check_table_path, count_rows, iter_targets,
                           read_targets, write_table)
 from .core_commands import ROBOT_HELP, _collision_options
+from .output import plain
 from .arguments import (EXIT_CODES_HELP, EXIT_NOT_REACHED, EXIT_OK, add_joint_state_arguments, add_seed_argument,
                         add_time_limit_argument, add_xacro_argument, finite_float, joint_columns, positive_int,
                         print_json, robot_from_args, solver_params)
@@ -80,7 +81,7 @@ def _common(p) -> None:
 
 def _warn_skipped(skipped: list[str], path: str) -> None:
     for message in skipped:
-        print(f"beekin: warning: {path}: {message}; row skipped", file=sys.stderr)
+        print(plain(f"beekin: warning: {path}: {message}; row skipped"), file=sys.stderr)
 
 
 def _result_frame(robot, rows, q, pos_err, rot_err, success, extra=None, passthrough=None):

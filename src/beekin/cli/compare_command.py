@@ -7,6 +7,7 @@ import os
 import sys
 
 from .arguments import add_seed_argument, add_xacro_argument, finite_float, positive_int, print_json, robot_from_args
+from .output import plain
 
 
 def add_parsers(sub) -> None:
@@ -39,17 +40,17 @@ def _fmt(value, spec: str) -> str:
 
 def print_table(summary: dict) -> None:
     """Table 4's layout (figures as rows, solvers as columns), the paper's figures beside ours."""
-    from rich.console import Console
     from rich.table import Table
 
     from ..experiments.comparison import PAPER_TABLE4
+    from .output import console, text
 
     solvers = summary["solvers"]
-    table = Table(title=f"beekin compare {summary['robot']}: {summary['runs']} runs, seed {summary['seed']}, "
-                        f"budget {summary['budget']}")
+    table = Table(title=text(f"beekin compare {summary['robot']}: {summary['runs']} runs, seed {summary['seed']}, "
+                             f"budget {summary['budget']}"))
     table.add_column("figure")
     for name in solvers:
-        table.add_column(name, justify="right")
+        table.add_column(text(name), justify="right")
 
     def paper(name, key, scale=1.0, spec=".3g"):
         value = PAPER_TABLE4.get(name, {}).get(key)
@@ -69,7 +70,7 @@ def print_table(summary: dict) -> None:
     ]
     for label, cell in rows:
         table.add_row(label, *[cell(name, s) for name, s in solvers.items()])
-    Console().print(table)
+    console().print(table)
 
 
 def cmd_compare(args: argparse.Namespace) -> int:
@@ -115,5 +116,5 @@ def cmd_compare(args: argparse.Namespace) -> int:
         print_json(summary)
         return 0
     print_table(summary)
-    print("wrote " + ", ".join(str(p) for p in paths.values()))
+    print(plain("wrote " + ", ".join(str(p) for p in paths.values())))
     return 0

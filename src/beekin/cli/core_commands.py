@@ -13,6 +13,7 @@ from ..kinematics.fk import as_joint_vector
 from ..robot import load_robot, robot_names
 from ..solvers import solver_names
 from .. import _validate
+from .output import plain
 from .arguments import (EXIT_CODES_HELP, EXIT_NOT_REACHED, EXIT_OK, add_joint_state_arguments, add_seed_argument,
                         add_time_limit_argument, add_xacro_argument, finite_float, joint_columns, print_json,
                         robot_from_args, solver_params)
@@ -106,9 +107,9 @@ def orientation_from_args(args: argparse.Namespace):
 
 
 def cmd_robots(args: argparse.Namespace) -> int:
-    from rich.console import Console
-    from rich.markup import escape
     from rich.table import Table
+
+    from .output import console, text
 
     if args.show:
         robot = robot_from_args(args, "show")
@@ -127,8 +128,8 @@ def cmd_robots(args: argparse.Namespace) -> int:
         table.add_column(column)
     for name in robot_names():
         robot = load_robot(name)
-        table.add_row(escape(name), str(robot.dof), robot.convention, escape(robot.source))
-    Console().print(table)
+        table.add_row(text(name), str(robot.dof), robot.convention, text(robot.source))
+    console().print(table)
     return 0
 
 
@@ -166,7 +167,7 @@ def cmd_fk(args: argparse.Namespace) -> int:
                     "T": pose.tolist(), **out})
         return 0
     with np.printoptions(precision=6, suppress=True):
-        print(f"robot {robot.name}, q [rad] = {q}")
+        print(f"robot {plain(robot.name)}, q [rad] = {q}")
         print(pose)
     fmt = lambda v: " ".join(f"{x:.9g}" for x in v)  # noqa: E731
     print(f"position [m]           {fmt(out['position'])}   (--position)")
@@ -192,11 +193,11 @@ def cmd_solve(args: argparse.Namespace) -> int:
         out["joints"] = dict(zip(joint_columns(robot), result.q.tolist()))
         print_json(out)
         return status
-    from rich.console import Console
-    from rich.markup import escape
     from rich.table import Table
 
-    table = Table(title=f"beekin solve {escape(robot.name)} ({escape(result.solver)})", show_header=False)
+    from .output import console, text
+
+    table = Table(title=text(f"beekin solve {robot.name} ({result.solver})"), show_header=False)
     table.add_column("field")
     table.add_column("value")
     table.add_row("target (m)", " ".join(f"{v:.6g}" for v in args.position))
@@ -207,13 +208,13 @@ def cmd_solve(args: argparse.Namespace) -> int:
         table.add_row("orientation error (rad)", f"{result.orientation_error:.3e}")
     table.add_row("success", f"{result.success} (tol {result.tol:g} m" +
                   ("" if result.rot_tol is None else f", rot_tol {result.rot_tol:g} rad") + ")")
-    table.add_row("status", f"{result.status.label}: {result.message}")
+    table.add_row("status", text(f"{result.status.label}: {result.message}"))
     if result.collision_free is not None:
-        table.add_row("clearance (m)", f"{result.min_clearance:.4g} ({' - '.join(result.closest_pair or ())}); "
-                      f"collision-free: {result.collision_free}")
+        table.add_row("clearance (m)", text(f"{result.min_clearance:.4g} ({' - '.join(result.closest_pair or ())}); "
+                                            f"collision-free: {result.collision_free}"))  # obstacle names
     table.add_row("evaluations / cycles", f"{result.nfev} / {result.nit}")
     table.add_row("time (ms)", f"{result.time_s * 1e3:.3f}")
-    Console().print(table)
+    console().print(table)
     return status
 
 
@@ -252,13 +253,13 @@ def cmd_solve_all(args: argparse.Namespace, robot, orientation=None) -> int:
             out.append(item)
         print_json(out)
         if getattr(results, "warning", None):
-            print(f"note: {results.warning}", file=sys.stderr)
+            print(f"note: {plain(results.warning)}", file=sys.stderr)
         return status
-    from rich.console import Console
-    from rich.markup import escape
     from rich.table import Table
 
-    table = Table(title=f"beekin solve --all {escape(robot.name)} ({escape(args.solver)}): {sum(r.success for r in results)} solutions")
+    from .output import console, text
+
+    table = Table(title=text(f"beekin solve --all {robot.name} ({args.solver}): {sum(r.success for r in results)} solutions"))
     last = "branch/sample" if swept else "2pi copies"
     checked = any(r.collision_free is not None for r in results)
     for column in ("#", "q (deg)", "position error (m)", "success", last,
@@ -270,7 +271,7 @@ def cmd_solve_all(args: argparse.Namespace, robot, orientation=None) -> int:
         table.add_row(str(i), " ".join(f"{v:.3f}" for v in np.rad2deg(result.q)), f"{result.position_error:.3e}",
                       str(result.success), tail,
                       *((str(result.collision_free), f"{result.min_clearance:.4g}") if checked else ()))
-    Console().print(table)
+    console().print(table)
     if getattr(results, "warning", None):
-        print(f"note: {results.warning}", file=sys.stderr)
+        print(f"note: {plain(results.warning)}", file=sys.stderr)
     return status

@@ -9,6 +9,7 @@ from ..exceptions import InvalidInputError
 from ..problem import as_vector3
 from .arguments import add_xacro_argument, finite_float, joint_columns, print_json, robot_from_args
 from .core_commands import ROBOT_HELP, _joint_values
+from .output import plain
 
 
 def add_parsers(sub) -> None:
@@ -42,5 +43,5 @@ def cmd_plot(args: argparse.Namespace) -> int:
         print_json({"robot": robot.name, "joints": dict(zip(joint_columns(robot), q.tolist())), "q": q.tolist(),
                     "file": str(out)})
     else:
-        print(f"wrote {out}")
+        print(f"wrote {plain(out)}")
     return 0

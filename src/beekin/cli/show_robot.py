@@ -51,17 +51,18 @@ def _tip_lines(asked: str, robot: Robot) -> list[str]:
 
 
 def show_robot(robot: Robot, asked: str | None = None) -> int:
-    from rich.console import Console
-    from rich.markup import escape
     from rich.table import Table
 
+    from .output import console as make_console
+    from .output import text
+
     asked = robot.name if asked is None else asked
-    console = Console()
-    console.print(f"[bold]{escape(robot_title(asked, robot))}[/bold]: {robot.dof} joints, convention {robot.convention}")
+    console = make_console()  # every name from a file goes in as text(): printed literally
+    console.print(text(robot_title(asked, robot), "bold") + text(f": {robot.dof} joints, convention {robot.convention}"))
     if robot.source:
-        console.print(f"source: {robot.source}", markup=False)
+        console.print(text(f"source: {robot.source}"))
     for line in _tip_lines(asked, robot):
-        console.print(line, markup=False)
+        console.print(text(line))
     table = Table(title="joints")
     table.add_column("#")
     table.add_column("name")
@@ -69,19 +70,19 @@ def show_robot(robot: Robot, asked: str | None = None) -> int:
     if robot.dh is not None:
         prev = "_{i-1}" if robot.convention == "modified" else "_i"
         for column in (f"alpha{prev} [deg]", f"a{prev} [m]", "d [m]", "theta [deg]"):
-            table.add_column(escape(column))
+            table.add_column(text(column))
     else:
         table.add_column("fixed transform before the joint (its z axis is the joint axis)")
     table.add_column("lower")
     table.add_column("upper")
     for i in range(robot.dof):
         kind = "prismatic" if robot.dof_types[i] == PRISMATIC else ("continuous" if robot.continuous[i] else "revolute")
-        cells = [str(i + 1), escape(robot.joint_names[i]), kind]  # names from files print literally
+        cells = [str(i + 1), text(robot.joint_names[i]), kind]  # names from files print literally
         if robot.dh is not None:
             alpha, a, d, theta = robot.dh[i]
             cells += [f"{np.rad2deg(alpha):.4g}", f"{a:.6g}", f"{d:.6g}", f"{np.rad2deg(theta):.4g}"]
         else:
-            cells.append(escape(_frame_text(robot.pre[i if robot.coupling is None else robot.coupling.independent[i]])))
+            cells.append(text(_frame_text(robot.pre[i if robot.coupling is None else robot.coupling.independent[i]])))
         cells += [_joint_text(robot, i, robot.lower[i]), _joint_text(robot, i, robot.upper[i])]
         table.add_row(*cells)
     console.print(table)
@@ -89,16 +90,16 @@ def show_robot(robot: Robot, asked: str | None = None) -> int:
         c = robot.coupling
         for i, name in enumerate(c.names):
             if i not in c.independent:
-                console.print(f"mimic joint {name}: {c.multiplier[i]:g} x {robot.joint_names[c.source[i]]} "
-                              f"+ {c.offset[i]:g}", markup=False)
+                console.print(text(f"mimic joint {name}: {c.multiplier[i]:g} x {robot.joint_names[c.source[i]]} "
+                                   f"+ {c.offset[i]:g}"))
     for label, matrix in (("base", robot.base), ("post (flange)", robot.post), ("tool", robot.tool)):
         if not np.allclose(matrix, np.eye(4)):
-            console.print(f"{label}: {_frame_text(matrix)}", markup=False)
+            console.print(text(f"{label}: {_frame_text(matrix)}"))
     if robot.named_poses:
         poses = Table(title="named poses")
         poses.add_column("name")
         poses.add_column("q")
         for name, q in robot.named_poses.items():
-            poses.add_row(escape(name), "  ".join(_joint_text(robot, i, v) for i, v in enumerate(q)))
+            poses.add_row(text(name), "  ".join(_joint_text(robot, i, v) for i, v in enumerate(q)))
         console.print(poses)
     return 0

@@ -7,6 +7,7 @@ import shlex
 import sys
 
 from .arguments import add_seed_argument, add_xacro_argument, finite_float, positive_int, print_json, robot_from_args
+from .output import plain
 
 
 def add_parsers(sub) -> None:
@@ -85,7 +86,7 @@ def cmd_study(args: argparse.Namespace) -> int:
         if bar is not None:
             bar.stop()
         stored = "" if state["done"] is None else f"{state['done']} of {state['total']} runs are stored in {args.db}; "
-        print(f"beekin study: {what}; {stored}what is stored is kept. To resume: {_resume_command(args)}",
+        print(plain(f"beekin study: {what}; {stored}what is stored is kept. To resume: {_resume_command(args)}"),
               file=sys.stderr)
         return code
 
@@ -103,7 +104,7 @@ def cmd_study(args: argparse.Namespace) -> int:
         print_json(summary.to_dict())
     else:
         rate = summary.runs_new / summary.wall_s if summary.wall_s > 0 else float("nan")
-        print(f"{summary.db}: {summary.runs_done}/{summary.runs_total} runs stored over {summary.sets} sets "
+        print(f"{plain(summary.db)}: {summary.runs_done}/{summary.runs_total} runs stored over {summary.sets} sets "
               f"({summary.runs_skipped} already there, {summary.runs_new} new in {summary.wall_s:.1f} s, "
               f"{rate:.0f} runs/s)")
     return 0
@@ -124,20 +125,22 @@ def cmd_analyse(args: argparse.Namespace) -> int:
     if args.json:
         print_json({**result.to_dict(), "files": files})
         return 0
-    from rich.console import Console
     from rich.table import Table
 
-    console = Console()
+    from .output import console as make_console
+    from .output import text
+
+    console = make_console()
     for factor in result.factors:
-        table = Table(title=f"{factor}: Duncan (alpha {result.alpha:g})")
+        table = Table(title=text(f"{factor}: Duncan (alpha {result.alpha:g})"))
         for col in ("value", "mean error (m)", "geo. mean (m)", "subset", "value ", "mean time (s)", "subset "):
             table.add_column(col)
         for e, t in zip(result.duncan[factor]["error"], result.duncan[factor]["time"]):
             table.add_row(f"{e['value']:g}", f"{e['mean']:.3g}", f"{e['geo_mean']:.3g}", e["letters"],
                           f"{t['value']:g}", f"{t['mean']:.4g}", t["letters"])
         console.print(table)
-    console.print("choice (best error subset, then least time): "
-                  + ", ".join(f"{k}={v:g}" for k, v in result.choice.items()))
-    console.print(f"wrote {', '.join(files.values())}")
+    console.print(text("choice (best error subset, then least time): "
+                       + ", ".join(f"{k}={v:g}" for k, v in result.choice.items())))
+    console.print(text(f"wrote {', '.join(files.values())}"))
     sys.stdout.flush()
     return 0

@@ -6,6 +6,7 @@ import argparse
 
 from .arguments import add_seed_argument, add_xacro_argument, robot_from_args
 from .core_commands import ROBOT_HELP
+from .output import plain
 
 
 def add_parsers(sub) -> None:
@@ -31,6 +32,6 @@ def cmd_view(args: argparse.Namespace) -> int:
         raise InvalidInputError(f"--port {args.port}: use 0 .. 65535")
     viewer = Viewer(robot_from_args(args), host=args.host, port=args.port, solver=args.solver,
                     full_pose=not args.position_only, seed=args.seed, path=args.path, scene=args.scene)
-    print(f"beekin view: {viewer.robot.name} at {viewer.url}  (Ctrl-C stops)", flush=True)
+    print(f"beekin view: {plain(viewer.robot.name)} at {viewer.url}  (Ctrl-C stops)", flush=True)
     viewer.wait()  # returns by KeyboardInterrupt, after the server has stopped
     return 0
