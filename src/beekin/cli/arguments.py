@@ -44,6 +44,10 @@ def non_negative_int(text: str) -> int:
 
 DEFAULT_SEED = 0
 
+# The registry's solver names for help texts, written out so that building the parser imports no solver
+# (tests/test_startup.py checks them against beekin.solver_names()).
+SOLVER_NAMES = ("abc", "analytic", "ga", "hs", "hybrid", "mabc", "pso")
+
 
 def add_seed_argument(p) -> None:
     """--seed, the same on every command: an integer >= 0, default 0."""

@@ -9,10 +9,6 @@ import numpy as np
 
 from .._optional import require
 from ..exceptions import InvalidInputError
-from ..batch import BatchResult, connect_scheduler, solve_batch
-from ..path import solve_path
-from ..targets_io import (DEFAULT_CHUNK_ROWS, ChunkedTableWriter, check_table_path, count_rows, iter_targets,
-                          read_targets, write_table)
 from .core_commands import ROBOT_HELP, _collision_options
 from .output import plain
 from .arguments import (EXIT_CODES_HELP, EXIT_NOT_REACHED, EXIT_OK, add_joint_state_arguments, add_seed_argument,
@@ -23,6 +19,9 @@ TARGETS_HELP = ("table (.csv or .parquet) with columns x, y, z [m] and optionall
                 "or roll, pitch, yaw [rad] or rx, ry, rz [rad] (rotation vector); other columns (id, ...) are "
                 "copied to the results; rows are numbered from 0")
 
+
+# The solving and table modules (numba, pandas) are imported by the commands, never to build the parser.
+DEFAULT_CHUNK_ROWS = 100_000  # = beekin.targets_io.DEFAULT_CHUNK_ROWS (tests/test_startup.py checks it)
 
 PLOT_POSES = 20_000  # solve-path --plot: poses kept for the figure (evenly spaced), and at most as many failed ones
 
@@ -136,6 +135,9 @@ def _progress_bar(disable: bool):
 
 
 def cmd_solve_batch(args: argparse.Namespace) -> int:
+    from ..batch import connect_scheduler
+    from ..targets_io import check_table_path, iter_targets, read_targets
+
     robot = robot_from_args(args)
     if getattr(args, "all", False):
         if args.q0 is not None:
@@ -160,6 +162,10 @@ def cmd_solve_batch(args: argparse.Namespace) -> int:
 
 def _solve_batch_chunks(args, robot, options, first, chunks, client) -> int:
     """solve-batch on the file's chunks (the first one read), on the Dask `client` when given."""
+    from ..batch import BatchResult
+    from ..batch import solve_batch
+    from ..targets_io import ChunkedTableWriter, count_rows
+
     writer = ChunkedTableWriter(args.out) if args.out else None
     errors, rot_errors, successes = [], [], []  # kept for the summary's quantiles: 17 bytes a row
     clearances, frees = [], []  # with collision checks: 9 bytes a row more
@@ -220,6 +226,7 @@ def _solve_batch_chunks(args, robot, options, first, chunks, client) -> int:
 def _cmd_solve_batch_all(args: argparse.Namespace, robot, table) -> int:
     """solve-batch --all: beekin.solve_all_batch (one compiled parallel call for a closed-form solver,
     solve_all row by row otherwise), one output row per solution."""
+    from ..targets_io import write_table
     from ..multi import solve_all, solve_all_batch
 
     collision = _collision_options(args)
@@ -290,6 +297,9 @@ class _PlotSample:
 
 
 def cmd_solve_path(args: argparse.Namespace) -> int:
+    from ..path import solve_path
+    from ..targets_io import ChunkedTableWriter, count_rows, iter_targets
+
     robot = robot_from_args(args)
     options = dict(max_step=args.max_step, solver=args.solver, seed=args.seed, tol=args.tol, rot_tol=args.rot_tol,
                    tool=args.tool, orientation_weight=args.rot_weight, q_ref=args.q_ref,

@@ -10,9 +10,12 @@ from .arguments import add_seed_argument, add_xacro_argument, finite_float, posi
 from .output import plain
 
 
-def add_parsers(sub) -> None:
-    from ..experiments.comparison import DEFAULT_SOLVERS
+# = beekin.experiments.comparison.DEFAULT_SOLVERS, written out so that building the parser imports no
+# solver (tests/test_startup.py checks that they agree)
+DEFAULT_SOLVERS = ("mabc", "abc", "pso", "hs", "ga")
 
+
+def add_parsers(sub) -> None:
     p = sub.add_parser("compare", help="the paper's Table 4: several solvers on the same random targets")
     p.add_argument("robot", nargs="?", default="puma560", help="built-in robot name or robot file (default puma560)")
     p.add_argument("--solvers", default=",".join(DEFAULT_SOLVERS),

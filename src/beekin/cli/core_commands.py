@@ -7,18 +7,15 @@ import sys
 
 import numpy as np
 
-from ..api import solve
-from ..kinematics import fk
-from ..kinematics.fk import as_joint_vector
-from ..robot import load_robot, robot_names
-from ..solvers import solver_names
-from .. import _validate
+from ..robot.library import load_robot, robot_names
 from .output import plain
-from .arguments import (EXIT_CODES_HELP, EXIT_NOT_REACHED, EXIT_OK, add_joint_state_arguments, add_seed_argument,
+from .arguments import (EXIT_CODES_HELP, EXIT_NOT_REACHED, EXIT_OK, SOLVER_NAMES, add_joint_state_arguments, add_seed_argument,
                         add_time_limit_argument, add_xacro_argument, finite_float, joint_columns, print_json,
                         robot_from_args, solver_params)
 
 
+# The solving modules (and with them numba) are imported by the commands that solve, never to build the
+# parser: `beekin --help` and `beekin robots` start without them (tests/test_startup.py).
 ROBOT_HELP = ("built-in robot name, or a robot file: .toml/.yaml/.json D-H table, .urdf[:BASE]:TIP, "
               ".xacro[:BASE]:TIP (with --xacro-arg), MuJoCo MJCF .xml[:BASE]:TIP")
 
@@ -43,7 +40,7 @@ def add_parsers(sub) -> None:
     p.add_argument("robot", help=ROBOT_HELP)
     p.add_argument("--position", nargs=3, type=finite_float, required=True, metavar=("X", "Y", "Z"), help="target (m)")
     p.add_argument("--tool", nargs=3, type=finite_float, metavar=("XS", "YS", "ZS"), help="tool point in the flange/tool frame [m]")
-    p.add_argument("--solver", default="hybrid", help=f"one of: {', '.join(solver_names())} (default hybrid)")
+    p.add_argument("--solver", default="hybrid", help=f"one of: {', '.join(SOLVER_NAMES)} (default hybrid)")
     add_seed_argument(p)
     p.add_argument("--tol", type=finite_float, default=1e-6, help="position tolerance for success [m] (default 1e-6)")
     p.add_argument("--param", action="append", metavar="NAME=VALUE", help="solver hyper-parameter, repeatable (e.g. mcn=300)")
@@ -93,6 +90,8 @@ def add_orientation_arguments(p) -> None:
 
 def orientation_from_args(args: argparse.Namespace):
     """The orientation the flags ask for as a (3, 3) matrix, or None (the one rule of beekin._validate)."""
+    from .. import _validate
+
     if args.quat is not None:
         return _validate.as_orientation(args.quat, "quaternion")
     if getattr(args, "quat_xyzw", None) is not None:
@@ -151,6 +150,8 @@ def pose_json(pose: np.ndarray) -> dict:
 
 
 def _joint_values(robot, values, deg: bool) -> np.ndarray:
+    from ..kinematics.fk import as_joint_vector
+
     q = as_joint_vector(robot, values)
     if deg:
         q = np.where(robot.dof_types == 0, np.deg2rad(q), q)
@@ -158,6 +159,8 @@ def _joint_values(robot, values, deg: bool) -> np.ndarray:
 
 
 def cmd_fk(args: argparse.Namespace) -> int:
+    from ..kinematics import fk
+
     robot = robot_from_args(args)
     q = _joint_values(robot, args.q, args.deg)
     pose = fk(robot, q)
@@ -178,6 +181,8 @@ def cmd_fk(args: argparse.Namespace) -> int:
 
 
 def cmd_solve(args: argparse.Namespace) -> int:
+    from ..api import solve
+
     robot = robot_from_args(args)
     orientation = orientation_from_args(args)
     if args.all or args.max_solutions is not None or args.free_joint is not None:

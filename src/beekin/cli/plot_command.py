@@ -6,7 +6,6 @@ import argparse
 from pathlib import Path
 
 from ..exceptions import InvalidInputError
-from ..problem import as_vector3
 from .arguments import add_xacro_argument, finite_float, joint_columns, print_json, robot_from_args
 from .core_commands import ROBOT_HELP, _joint_values
 from .output import plain
@@ -35,6 +34,8 @@ def cmd_plot(args: argparse.Namespace) -> int:
         raise InvalidInputError(f"--out {args.out!r}: use a .png, .pdf or .svg file name")
     if not out.parent.is_dir():
         raise InvalidInputError(f"--out {args.out!r}: folder {str(out.parent)!r} does not exist")
+    from ..problem import as_vector3
+
     target = None if args.target is None else as_vector3(args.target, "--target")
     from ..plotting.arm import plot_arm
 
