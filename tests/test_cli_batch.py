@@ -163,3 +163,69 @@ def test_solve_path_plot_keeps_a_bounded_sample_of_the_path(tmp_path, capsys, mo
     np.testing.assert_allclose(drawn["q"], q[drawn["index"]], rtol=1e-15, atol=1e-15)  # (as written)
     assert drawn["success"].tolist() == written["success"].to_numpy()[drawn["index"]].tolist()
     assert not drawn["success"][7] and drawn["success"].sum() == 8
+
+
+# ------------------------------------------------------------------ signals
+
+@pytest.mark.parametrize("command, signame, status, said", [
+    ("solve-batch", "SIGTERM", 143, "terminated (SIGTERM)"),
+    ("solve-path", "SIGHUP", 129, "hung up (SIGHUP)"),
+    ("solve-path", "SIGINT", 130, "interrupted"),  # mabc: its kernels call back into Python
+])
+def test_a_signal_mid_run_leaves_no_partial_file_and_says_one_line(tmp_path, command, signame, status, said):
+    import os
+    import signal
+    import subprocess
+    import sys
+    import time
+
+    frame = circle_frame(400)
+    targets = tmp_path / "t.csv"
+    pd.concat([frame] * 100, ignore_index=True).to_csv(targets, index=False)  # far more than the test waits for
+    out = tmp_path / "out" / "r.csv"
+    out.parent.mkdir()
+    out.write_text("previous\n")
+    proc = subprocess.Popen([sys.executable, "-m", "beekin", command, "puma560", "--targets", str(targets), "--out",
+                             str(out), "--solver", "mabc", "--chunk-rows", "200"],
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    deadline = time.monotonic() + 60
+    while not any(name.endswith(".part") for name in os.listdir(out.parent)):  # the work has started
+        assert proc.poll() is None and time.monotonic() < deadline, proc.communicate()
+        time.sleep(0.02)
+    time.sleep(0.3)
+    proc.send_signal(getattr(signal, signame))
+    stdout, stderr = proc.communicate(timeout=60)
+    assert proc.returncode == status, stderr
+    assert stderr == f"beekin {command}: {said}\n"
+    assert os.listdir(out.parent) == ["r.csv"] and out.read_text() == "previous\n"
+
+
+def test_a_signal_inside_a_compiled_call_waits_for_python_code():
+    import signal
+    import threading
+    import time
+
+    import numba
+
+    from beekin._kernels.clock import now
+    from beekin.cli.signals import Terminated, signals_as_interrupts
+
+    @numba.njit
+    def spin(seconds):  # Python is entered only through the clock's object-mode block
+        start = now()
+        count = 0
+        while now() - start < seconds:
+            count += 1
+        return count
+
+    spin(0.001)
+    returned = []
+    threading.Timer(0.05, signal.raise_signal, (signal.SIGTERM,)).start()
+    started = time.perf_counter()
+    with pytest.raises(Terminated) as info, signals_as_interrupts():
+        returned.append(spin(0.3))  # the signal arrives inside now(): held until the call is back
+        while time.perf_counter() - started < 5:  # Python code again: the signal is raised here
+            pass
+    assert returned and returned[0] > 0 and info.value.signum == signal.SIGTERM
+    assert time.perf_counter() - started < 2
+    assert signal.getsignal(signal.SIGTERM) is signal.SIG_DFL

@@ -9,6 +9,7 @@ import sys
 from ..exceptions import BeekinError
 from . import batch_commands, compare_command, core_commands, plot_command, study_commands, view_command
 from .output import plain
+from .signals import describe, exit_status, interrupt_of, signals_as_interrupts
 
 # Sub-command modules, in the order `beekin --help` lists them.
 COMMAND_MODULES = [core_commands, batch_commands, plot_command, compare_command, study_commands, view_command]
@@ -35,13 +36,20 @@ def main(argv: list[str] | None = None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
     try:
-        return int(args.func(args) or 0)
+        with signals_as_interrupts():  # SIGINT, SIGTERM, SIGHUP: the work stops as for any exception
+            return int(args.func(args) or 0)
     except BeekinError as exc:
         print(f"beekin {args.command}: error: {plain(exc)}", file=sys.stderr)
         return 2
-    except KeyboardInterrupt:
-        print(f"beekin {args.command}: interrupted", file=sys.stderr)
-        return 130
+    except KeyboardInterrupt as exc:  # Ctrl-C, or Terminated (SIGTERM, SIGHUP)
+        print(f"beekin {args.command}: {describe(exc)}", file=sys.stderr)
+        return exit_status(exc)
+    except SystemError as exc:  # numba's wrapping of an interrupt raised inside a compiled call
+        interrupt = interrupt_of(exc)
+        if interrupt is None:
+            raise
+        print(f"beekin {args.command}: {describe(interrupt)}", file=sys.stderr)
+        return exit_status(interrupt)
     except BrokenPipeError:
         return 0
     except OSError as exc:  # a file that cannot be read or written: one line, like any bad input
