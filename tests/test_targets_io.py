@@ -214,3 +214,28 @@ def test_a_long_bad_cell_is_not_echoed_whole(tmp_path):
     path = write(tmp_path, "t.csv", "x,y,z\n" + "q" * 5000 + ",1,1\n0.4,0.1,0.2\n")
     table = read_targets(path)
     assert len(table.skipped) == 1 and len(table.skipped[0]) < 200 and "5000 characters" in table.skipped[0]
+
+
+# ------------------------------------------------------------------ permissions
+
+@pytest.mark.parametrize("name", ["r.csv", "r.parquet"])
+def test_result_tables_get_the_umask_mode_or_keep_the_existing_one(tmp_path, capsys, name):
+    import os
+    import stat
+
+    src = write(tmp_path, "t.csv", "x,y,z\n0.4,0.1,0.2\n")
+    old = os.umask(0o027)
+    try:
+        for command in ("solve-batch", "solve-path"):
+            out = tmp_path / command / name
+            assert main([command, "puma560", "--targets", str(src), "--out", str(out), "--json"]) in (0, 1)
+            assert stat.S_IMODE(out.stat().st_mode) == 0o640  # 0o666 & ~umask, not the temporary file's 0600
+            os.chmod(out, 0o664)
+            assert main([command, "puma560", "--targets", str(src), "--out", str(out), "--json"]) in (0, 1)
+            assert stat.S_IMODE(out.stat().st_mode) == 0o664  # an existing file keeps its mode
+        out = tmp_path / "all" / name
+        assert main(["solve-batch", "puma560", "--targets", str(src), "--out", str(out), "--all", "--json"]) in (0, 1)
+        assert stat.S_IMODE(out.stat().st_mode) == 0o640
+    finally:
+        os.umask(old)
+    capsys.readouterr()

@@ -17,7 +17,7 @@ from typing import Iterator
 
 from .exceptions import InvalidInputError
 
-__all__ = ["atomic_path", "check_writable", "read_text", "safe_load_yaml", "load_json"]
+__all__ = ["atomic_path", "check_writable", "replace_keeping_mode", "read_text", "safe_load_yaml", "load_json"]
 
 
 def check_writable(path, *, what: str = "output") -> Path:
@@ -54,20 +54,29 @@ def atomic_path(path) -> Iterator[Path]:
     tmp = Path(name)
     try:
         yield tmp
-        if path.exists():  # keep the permission bits of the file being replaced
-            with contextlib.suppress(OSError):
-                os.chmod(tmp, path.stat().st_mode & 0o7777)
-        else:
-            umask = os.umask(0)
-            os.umask(umask)
-            os.chmod(tmp, 0o666 & ~umask)
-        os.replace(tmp, path)
+        replace_keeping_mode(tmp, path)
     except OSError as exc:
         _remove(tmp)
         raise InvalidInputError(f"{path}: cannot write: {exc.strerror or exc}") from None
     except BaseException:
         _remove(tmp)
         raise
+
+
+def replace_keeping_mode(tmp, path) -> None:
+    """os.replace(tmp, path), `tmp` first given the permission bits `path` has (an existing file keeps
+    its mode), or those the umask gives a new file (0o666 & ~umask): a temporary file is created 0600,
+    which a result table must not inherit."""
+    path = Path(path)
+    try:
+        mode = path.stat().st_mode & 0o7777
+    except OSError:
+        umask = os.umask(0o022)
+        os.umask(umask)
+        mode = 0o666 & ~umask
+    with contextlib.suppress(OSError):
+        os.chmod(tmp, mode)
+    os.replace(tmp, path)
 
 
 def _remove(tmp: Path) -> None:

@@ -18,7 +18,6 @@ import contextlib
 import csv
 import io
 import json
-import os
 import re
 import tempfile
 from dataclasses import dataclass
@@ -31,7 +30,7 @@ try:
 except ImportError:  # the [tables] extra; read_targets and write_table say so
     pd = None
 
-from ._files import atomic_path, check_writable
+from ._files import atomic_path, check_writable, replace_keeping_mode
 from ._validate import MAX_POSITION, QUATERNION_TOL, quaternion_norm_defects
 from ._optional import require
 from .exceptions import InvalidInputError
@@ -570,7 +569,11 @@ class ChunkedTableWriter:
     def close(self) -> None:
         if self._parquet is not None:
             self._parquet.close()
-        os.replace(self.temporary, self.path)
+        try:
+            replace_keeping_mode(self.temporary, self.path)  # an existing file's mode, else the umask's
+        except OSError as exc:
+            self.discard()
+            raise InvalidInputError(f"{self.path}: cannot write: {exc.strerror or exc}") from None
 
     def discard(self) -> None:
         if self._parquet is not None:
