@@ -166,3 +166,12 @@ def test_yaml_merge_keys_may_still_be_overridden(tmp_path):
     path.write_text("base: &b {xyz: [0, 0, 1]}\njoints:\n  - {alpha: 0, a: 0.3, d: 0}\ntool:\n  <<: *b\n  xyz: [0, 0, 2]\n")
     robot = load_dh_file(path)
     np.testing.assert_allclose(robot.tool[:3, 3], [0, 0, 2]) and np.testing.assert_allclose(robot.base[:3, 3], [0, 0, 1])
+
+
+def test_fifo_folder_link_loop_and_device_robot_files_are_named_for_what_they_are(tmp_path):
+    from test_targets_io import _odd_paths
+
+    for name, why in _odd_paths(tmp_path, ".toml"):
+        why = "no such robot file" if why == "no such file" else why
+        with pytest.raises(RobotModelError, match=re.escape(f"{name}: {why}")):
+            load_dh_file(tmp_path / name)

@@ -1,4 +1,5 @@
 import json
+import re
 
 import numpy as np
 import pandas as pd
@@ -239,3 +240,26 @@ def test_result_tables_get_the_umask_mode_or_keep_the_existing_one(tmp_path, cap
     finally:
         os.umask(old)
     capsys.readouterr()
+
+
+def _odd_paths(tmp_path, suffix):
+    import os
+
+    os.mkfifo(tmp_path / f"fifo{suffix}")
+    (tmp_path / f"dir{suffix}").mkdir()
+    os.symlink(tmp_path / f"loop_b{suffix}", tmp_path / f"loop_a{suffix}")
+    os.symlink(tmp_path / f"loop_a{suffix}", tmp_path / f"loop_b{suffix}")
+    os.symlink("/dev/zero", tmp_path / f"dev{suffix}")
+    os.symlink(tmp_path / "gone", tmp_path / f"broken{suffix}")
+    return [(f"fifo{suffix}", "a named pipe (FIFO), not a file"), (f"dir{suffix}", "a folder, not a file"),
+            (f"loop_a{suffix}", "a symbolic link loop"), (f"dev{suffix}", "a device, not a file"),
+            (f"broken{suffix}", "a broken symbolic link"), (f"none{suffix}", "no such file")]
+
+
+def test_fifo_folder_link_loop_and_device_targets_are_named_for_what_they_are(tmp_path, capsys):
+    for name, why in _odd_paths(tmp_path, ".csv"):
+        with pytest.raises(beekin.InvalidInputError, match=re.escape(f"{name}: {why}")):
+            read_targets(tmp_path / name)
+        code = main(["solve-batch", "puma560", "--targets", str(tmp_path / name)])
+        err = capsys.readouterr().err
+        assert code == 2 and err.count("\n") == 1 and why in err

@@ -84,6 +84,46 @@ def _remove(tmp: Path) -> None:
         tmp.unlink()
 
 
+def not_a_file(path) -> str | None:
+    """Why `path` cannot be read as an input file ('no such file', 'a folder, not a file', 'a named
+    pipe (FIFO), not a file', 'a device, not a file', 'a symbolic link loop', ...), or None for a
+    regular file (a link to one included)."""
+    import errno
+    import stat
+
+    try:
+        mode = os.stat(path).st_mode
+    except OSError as exc:
+        if exc.errno == errno.ELOOP:
+            return "a symbolic link loop (the links never reach a file)"
+        if exc.errno == errno.ENOENT:
+            return "a broken symbolic link" if os.path.islink(path) else "no such file"
+        if exc.errno in (errno.EACCES, errno.EPERM):
+            return "permission denied"
+        if exc.errno == errno.ENOTDIR:
+            return "no such file (a part of the path is not a folder)"
+        return f"cannot be read ({exc.strerror or exc})"
+    if stat.S_ISREG(mode):
+        return None
+    if stat.S_ISDIR(mode):
+        return "a folder, not a file"
+    if stat.S_ISFIFO(mode):
+        return "a named pipe (FIFO), not a file"
+    if stat.S_ISCHR(mode) or stat.S_ISBLK(mode):
+        return "a device, not a file"
+    if stat.S_ISSOCK(mode):
+        return "a socket, not a file"
+    return "not a regular file"
+
+
+def check_input_file(path, error: type[Exception], what: str = "file") -> None:
+    """Raise `error` naming `path` and why, unless it is a regular file (see not_a_file); a missing
+    one is 'no such <what>'."""
+    why = not_a_file(path)
+    if why is not None:
+        raise error(f"{path}: {f'no such {what}' if why == 'no such file' else why}")
+
+
 MAX_INPUT_BYTES = 16 * 2**20
 """The largest robot, grid or scene file beekin parses [bytes]; real ones are a few kB."""
 
@@ -95,6 +135,7 @@ def read_text(path, error: type[Exception], what: str = "file") -> str:
     """The UTF-8 text of `path`, at most MAX_INPUT_BYTES; unreadable, too large or not UTF-8 ->
     `error(message)` naming the file (and the byte offset of the first bad byte)."""
     path = Path(path)
+    check_input_file(path, error, what)  # a folder, a FIFO (which would block), a device: said so
     try:
         with open(path, "rb") as handle:
             data = handle.read(MAX_INPUT_BYTES + 1)

@@ -30,7 +30,7 @@ try:
 except ImportError:  # the [tables] extra; read_targets and write_table say so
     pd = None
 
-from ._files import atomic_path, check_writable, replace_keeping_mode
+from ._files import atomic_path, check_input_file, check_writable, replace_keeping_mode
 from ._validate import MAX_POSITION, QUATERNION_TOL, quaternion_norm_defects
 from ._optional import require
 from .exceptions import InvalidInputError
@@ -219,8 +219,7 @@ def read_targets(path) -> TargetTable:
     require("pandas", "reading target tables")
     if kind == "parquet":
         require("pyarrow", "reading Parquet files")
-    if not path.is_file():
-        raise InvalidInputError(f"{path}: no such file")
+    check_input_file(path, InvalidInputError)
     with _reading(path, kind):
         frame = _read_csv(path) if kind == "csv" else _read_parquet(path)
     table = _table_from_frame(path, frame, 0)
@@ -361,8 +360,7 @@ def iter_targets(path, chunk_rows: int = DEFAULT_CHUNK_ROWS):
     errors as read_targets (a chunk whose rows are all bad is not one: it is skipped)."""
     path = Path(path)
     kind = _file_format(path)
-    if not path.is_file():
-        raise InvalidInputError(f"{path}: no such file")
+    check_input_file(path, InvalidInputError)
     if isinstance(chunk_rows, bool) or not isinstance(chunk_rows, (int, np.integer)) or chunk_rows < 1:
         raise InvalidInputError(f"chunk_rows must be an integer >= 1; got {chunk_rows!r}")
     require("pandas", "reading target tables")

@@ -137,9 +137,7 @@ def _frame(path: Path, where: str, spec, scale: float) -> np.ndarray:
 def load_dh_file(path, *, name: str | None = None) -> Robot:
     """A Robot from a D-H table file (.toml, .yaml, .yml or .json; schema in this module's docstring)."""
     path = Path(path)
-    if not path.is_file():
-        raise RobotModelError(f"{path}: no such robot file")
-    data = _read(path)
+    data = _read(path)  # a missing file, a folder, a FIFO or a device is said so (_files.check_input_file)
     if not isinstance(data, dict):
         raise RobotModelError(f"{path}: the file must hold a table (mapping) with a 'joints' list; got {type(data).__name__}")
     unknown = set(data) - TOP_KEYS

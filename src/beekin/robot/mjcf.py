@@ -68,8 +68,9 @@ def compile_mjcf(path):
     """The compiled ``mujoco.MjModel`` of the MJCF file `path`; MuJoCo's errors as RobotModelError."""
     mujoco = _mujoco(path)
     path = Path(path)
-    if not path.is_file():
-        raise RobotModelError(f"{path}: no such MJCF file")
+    from .._files import check_input_file
+
+    check_input_file(path, RobotModelError, "MJCF file")  # missing, a folder, a FIFO, a device: said so
     try:
         return mujoco.MjModel.from_xml_path(str(path))
     except Exception as exc:  # MuJoCo raises ValueError with a multi-line message
