@@ -18,10 +18,11 @@ LAYERS = [
     ["beekin._kernels"],
     ["beekin.kinematics", "beekin._seeding"],
     ["beekin.scene"],
-    ["beekin.problem", "beekin.result"],
+    ["beekin.problem", "beekin.result", "beekin.targets"],
     ["beekin.solvers"],
-    ["beekin._entry"],
-    ["beekin.api", "beekin.multi", "beekin.batch", "beekin.path", "beekin.targets_io"],
+    ["beekin.multi", "beekin.batch", "beekin.path", "beekin.targets_io"],
+    ["beekin.ik"],
+    ["beekin.api"],
     ["beekin.stats", "beekin.plotting", "beekin.viewer"],
     ["beekin.experiments"],
     ["beekin.cli", "beekin.__main__", "beekin"],
@@ -130,3 +131,24 @@ def test_numba_only_in_kernels_and_kernels_import_only_themselves():
         else:
             assert roots <= {"numba", "numpy", "math", "typing", "__future__", "time"}, (name, roots)
             assert all(m.startswith("beekin._kernels") for m in GRAPH[name]), (name, GRAPH[name])
+
+
+def test_no_record_built_by_hand_and_no_solver_probed():
+    """Problems are aimed at a target through IKProblem.aimed_at (NamedTuple._replace), never built
+    with __new__ or by field index; what a solver can do is declared in solvers/base.py, never probed
+    with hasattr / getattr."""
+    solver_names = {"instance", "engine", "solver", "analytic"}
+    for name, path in MODULES.items():
+        tree = ast.parse(path.read_text())
+        for node in ast.walk(tree):
+            if not isinstance(node, ast.Call):
+                continue
+            func = node.func
+            if isinstance(func, ast.Attribute) and func.attr == "__new__":
+                owner = ast.unparse(func.value)
+                assert owner not in ("tuple", "ProblemRecord", "IKProblem"), f"{name}: {ast.unparse(node)}"
+                if owner == "object" and node.args:
+                    assert ast.unparse(node.args[0]) not in ("IKProblem", "ProblemRecord"), f"{name}: {ast.unparse(node)}"
+            if isinstance(func, ast.Name) and func.id in ("hasattr", "getattr") and node.args and name != "beekin.solvers.base":
+                subject = ast.unparse(node.args[0])
+                assert subject.split(".")[-1].lstrip("_") not in solver_names, f"{name} probes a solver: {ast.unparse(node)}"

@@ -48,6 +48,22 @@ def entropy_words(entropy: int) -> np.ndarray:
     return np.array(words, dtype=np.uint32)
 
 
+def seed_words(seed) -> np.ndarray:
+    """The little-endian uint32 words (k,) of a seed's root entropy (read-only): what the compiled
+    entry calls derive target 0's kernel seed from (the same seed as kernel_seed)."""
+    if seed is None or isinstance(seed, np.random.Generator):
+        return entropy_words(root_entropy(seed))
+    check_seed(seed)
+    return _int_words(int(seed))
+
+
+@functools.lru_cache(maxsize=4096)
+def _int_words(entropy: int) -> np.ndarray:
+    words = entropy_words(entropy)
+    words.setflags(write=False)
+    return words
+
+
 def kernel_seeds(seed, count: int, start: int = 0) -> np.ndarray:
     """(count,) uint64 kernel seeds of targets start .. start + count - 1 (see the module text)."""
     return child_seeds(entropy_words(root_entropy(seed)), int(count), int(start))

@@ -15,8 +15,8 @@ Conventions (as beekin.orientation): quaternions are scalar first (w, x, y, z); 
 from __future__ import annotations
 
 import functools
+import math
 import numbers
-import warnings
 
 import numpy as np
 
@@ -94,18 +94,27 @@ def as_count(value, name: str, *, optional: bool = False, error: type[Exception]
 
 # ------------------------------------------------------------------------------------- arrays
 def _float_array(value, what: str) -> np.ndarray:
-    """np.asarray(value, float64) with numpy's TypeError/ValueError (strings, ragged lists, objects)
-    turned into one InvalidInputError."""
+    """value as a float64 array (no copy when it is one), refusing what is not real numbers with
+    one InvalidInputError: strings, ragged lists, objects, complex numbers (their imaginary part
+    would be dropped) and masked arrays with a masked entry (the mask would be ignored)."""
     if isinstance(value, (str, bytes)):
         raise InvalidInputError(f"{what} must be numbers; got {value!r}")
+    if isinstance(value, np.ma.MaskedArray) and np.ma.is_masked(value):
+        raise InvalidInputError(f"{what} has masked entries; give plain numbers")
     try:
-        with warnings.catch_warnings():
-            warnings.simplefilter("ignore")  # ComplexWarning and the like: the dtype check follows
-            arr = np.asarray(value, dtype=np.float64)
+        arr = np.asarray(value)
     except (TypeError, ValueError, OverflowError):
-        shown = repr(value)
-        raise InvalidInputError(f"{what} must be numbers; got {shown[:80] + '...' if len(shown) > 80 else shown}") from None
-    return arr
+        arr = None
+    if arr is None or arr.dtype.kind not in "biuf" or (arr.dtype.kind == "b" and arr.ndim == 0):
+        if arr is not None and arr.dtype.kind == "c":
+            raise InvalidInputError(f"{what} must be real numbers; got complex values {_shown(value)}")
+        raise InvalidInputError(f"{what} must be numbers; got {_shown(value)}")
+    return arr if arr.dtype == np.float64 else arr.astype(np.float64)
+
+
+def _shown(value) -> str:
+    shown = repr(value)
+    return shown[:80] + "..." if len(shown) > 80 else shown
 
 
 def _check_coordinates(arr: np.ndarray, what: str, rows: bool) -> None:
@@ -153,7 +162,7 @@ def as_joint_vector(robot, value, name: str = "q", *, optional: bool = False):
     arr = _float_array(value, f"{name} ({robot.dof} joint values)")
     if arr.shape != (robot.dof,):
         raise InvalidInputError(f"{name} must have {robot.dof} values for {robot.name}; got shape {arr.shape}")
-    if not np.all(np.isfinite(arr)):
+    if not math.isfinite(arr.sum()) and not np.all(np.isfinite(arr)):  # (a finite sum: every value finite)
         raise InvalidInputError(f"{name} must be finite; got {arr.tolist()}")
     return np.ascontiguousarray(arr)
 
@@ -252,7 +261,7 @@ def quaternions_to_matrices(value, what: str = "orientations") -> np.ndarray:
 def rpy_to_matrix(value, what: str = "roll-pitch-yaw") -> np.ndarray:
     """Roll, pitch, yaw (3,) [rad] -> ``RotZ(yaw) @ RotY(pitch) @ RotX(roll)`` (3, 3)."""
     arr = _finite_array(value, what, (3,), "(3,) [rad]")
-    return _rotation().from_euler("xyz", arr).as_matrix()  # lower case: extrinsic x, then y, then z
+    return _finite_rotations(_rotation().from_euler("xyz", arr).as_matrix(), arr, what)  # extrinsic x, y, z
 
 
 def as_orientation(value, form: str | None = None, what: str = "orientation") -> np.ndarray | None:
@@ -329,7 +338,20 @@ def _wxyz(arr: np.ndarray, order: str) -> np.ndarray:
 def rotvec_to_matrix(value, what: str = "rotation vector") -> np.ndarray:
     """A rotation vector (3,) [rad] (axis times angle) -> rotation matrix (3, 3)."""
     arr = _finite_array(value, what, (3,), "(3,) [rad]")
-    return _rotation().from_rotvec(arr).as_matrix()
+    return _finite_rotations(_rotation().from_rotvec(arr).as_matrix(), arr, what)
+
+
+def _finite_rotations(matrices: np.ndarray, angles: np.ndarray, what: str) -> np.ndarray:
+    """matrices (3, 3) or (m, 3, 3) made from angles (3,) or (m, 3) [rad], refused (naming the first
+    bad row) where an angle too large for double precision gave no finite rotation."""
+    flat = np.isfinite(matrices.reshape(-1, 9)).all(axis=1)
+    if not flat.all():
+        i = int(np.flatnonzero(~flat)[0])
+        row = angles.reshape(-1, 3)[i]
+        where = what if angles.ndim == 1 else f"{what} row {i}"
+        raise InvalidInputError(f"{where} {row.tolist()} [rad] gives no finite rotation: angles must be finite numbers "
+                                "small enough for double precision")
+    return matrices
 
 
 def as_pose(value, what: str = "pose") -> tuple[np.ndarray, np.ndarray]:
@@ -445,7 +467,7 @@ def as_targets(positions, orientations=None, *, poses=None, rpy=None, rotvec=Non
             raise InvalidInputError(f"{len(arr)} {name} rows for {m} positions; the counts must match")
         _finite(arr, name, stacked=True)
         rot = _rotation().from_euler(convert, arr) if convert else _rotation().from_rotvec(arr)
-        return positions, np.ascontiguousarray(rot.as_matrix().reshape(-1, 3, 3))
+        return positions, np.ascontiguousarray(_finite_rotations(rot.as_matrix().reshape(-1, 3, 3), arr, name))
     shape = _shape(orientations)
     if shape is not None:
         if len(shape) == 2 and shape[1] == 3:

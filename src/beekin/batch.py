@@ -1,4 +1,4 @@
-"""Many targets at once: `solve_batch` returns stacked arrays, parallel over cores, and gives the
+"""Many targets at once: beekin.IK.solve_batch returns stacked arrays, parallel over cores, and gives the
 same answers for the same seed whatever the number of workers (target i owns kernel seed i of
 beekin._seeding)."""
 
@@ -13,11 +13,10 @@ from typing import Callable
 
 import numpy as np
 
-from . import _cluster, _entry, _seeding, _validate
+from . import _cluster, _seeding, _validate
 from ._kernels.threads import set_threads
 from .exceptions import InvalidInputError
-from .kinematics.fk import as_joint_vector
-from .robot.limits import wrap_continuous
+from .targets import stacked_targets
 
 
 @dataclass(frozen=True, eq=False)
@@ -70,70 +69,27 @@ class BatchResult:
         return out
 
 
-def solve_batch(robot, positions=None, orientations=None, *, poses=None, rpy=None, rotvec=None,
-                quat_order: str = "wxyz", solver: str = "hybrid", seed=None,
-                workers: int | None = None, tol: float = 1e-6, rot_tol: float = 1e-6, tool=None,
-                orientation_weight: float = 0.1, position_weight: float = 1.0, q_ref=None,
-                posture_weight: float = 0.0, limit_margin_weight: float = 0.0,
-                progress: Callable[[int], None] | None = None, seed_offset: int = 0, scheduler: str | None = None,
-                chunk_size: int | None = None, scene=None, self_collision: bool = False, geometry=None,
-                x0=None, **params) -> BatchResult:
-    """Solve m targets: positions (m, 3) [m], orientations None, (m, 3, 3) or (m, 4) quaternions in
-    `quat_order` ("wxyz" or "xyzw"); or poses (m, 4, 4) [m] (as `positions` or ``poses=``); or
-    ``rpy=`` (m, 3) roll, pitch, yaw [rad] or ``rotvec=`` (m, 3) rotation vectors [rad] ((m, 3)
-    `orientations` are refused: the kind must be named).
-
-    Every option means what it means in beekin.solve (tool point, tolerances, weights, q_ref, the
-    collision checks scene / self_collision / geometry, and the solver's hyper-parameters,
-    time_limit included) and applies to every target; with collision checks each row carries
-    min_clearance and collision_free, and success needs collision_free; orientations follow
-    the same rule (within 1e-3 of valid: normalised; further: refused, naming the 0-based row).
-    Target i is seeded by `beekin._seeding.kernel_seeds(seed, m)[i]` (row 0 therefore gets the
-    answer of `beekin.solve(robot, positions[0], ..., seed=seed)`), so the answers depend on the
-    seed alone, never on `workers` (threads; default all cores, at most NUMBA_NUM_THREADS). Solvers with a compiled batch kernel (`Solver.batch_search`; the hybrid
-    has one) solve all targets in one numba prange loop, the others run one `solve_seeded` per target
-    on a thread pool. `progress(k)` is called with the number of targets finished in each chunk. In
-    the compiled route time_s holds the amortised time total_time_s / m (the kernel does not time
-    single targets).
-
-    `x0` (n,) [rad or m]: one joint-state seed, the start of every target's search (as `x0` of
-    beekin.solve, so row i gets the answer of ``beekin.solve(..., x0=x0)`` with row i's seed).
-
-    `seed_offset` k numbers the targets from k: target i gets the kernel seed of target k + i, so
-    a table solved in chunks (chunk starting at row k, seed_offset=k) gives the answers of one call.
-    `scheduler="tcp://HOST:PORT"` splits the targets into chunks of `chunk_size` (default: about
-    4 per worker) and solves them on that Dask cluster (the `cluster` extra); the answers are those
-    of a local run with the same seed, and a chunk lost with its worker is run again by Dask. An
-    address where no Dask scheduler answers is an InvalidInputError within 10 s; a cluster left
-    without any worker for beekin._cluster.NO_WORKER_S (30) seconds is a beekin.exceptions.ClusterError.
-    `scheduler` may also be a connected ``distributed.Client`` (from `connect_scheduler`): calls that
-    solve a table piece by piece then share one connection (the caller closes it); an address
-    connects per call.
-    """
+def run_batch(ik, positions=None, orientations=None, *, poses=None, rpy=None, rotvec=None,
+              quat_order: str = "wxyz", seed=None, workers: int | None = None,
+              progress: Callable[[int], None] | None = None, seed_offset: int = 0, scheduler=None,
+              chunk_size: int | None = None, x0=None) -> BatchResult:
+    """beekin.IK.solve_batch: m targets with the IK's robot, solver and options (see
+    beekin.solve_batch)."""
     seed_offset = _seed_offset(seed_offset)
-    positions, rotations = _entry.stacked_targets(positions, orientations, poses=poses, rpy=rpy, rotvec=rotvec,
-                                                  quat_order=quat_order)
-    if scheduler is not None:
-        return _solve_on_cluster(
-            scheduler, chunk_size, robot, positions, rotations, seed, seed_offset, progress,
-            dict(solver=solver, tol=tol, rot_tol=rot_tol, tool=tool, orientation_weight=orientation_weight,
-                 position_weight=position_weight, q_ref=q_ref, posture_weight=posture_weight,
-                 limit_margin_weight=limit_margin_weight, scene=scene, self_collision=self_collision,
-                 geometry=geometry, x0=x0, **params))
-    template = _entry.problem_from_options(
-        robot, positions[0], None if rotations is None else rotations[0], tool=tool, tol=tol, rot_tol=rot_tol,
-        orientation_weight=orientation_weight, position_weight=position_weight, q_ref=q_ref,
-        posture_weight=posture_weight, limit_margin_weight=limit_margin_weight, scene=scene,
-        self_collision=self_collision, geometry=geometry)
-    if x0 is not None:  # validated once, continuous joints wrapped as solve does
-        x0 = wrap_continuous(template.robot, as_joint_vector(template.robot, x0, name="x0"))
-    workers = (os.cpu_count() or 1) if workers is None else _validate.as_count(workers, "workers", error=InvalidInputError)
+    positions, rotations = stacked_targets(positions, orientations, poses=poses, rpy=rpy, rotvec=rotvec,
+                                           quat_order=quat_order)
     if progress is not None and not callable(progress):
         raise InvalidInputError(f"progress must be a callable or None; got {progress!r}")
+    x0 = ik.start(x0)
+    if scheduler is not None:
+        return _solve_on_cluster(scheduler, chunk_size, ik, positions, rotations, seed, seed_offset, progress, x0)
+    template = ik.problem_at(positions[0], None if rotations is None else rotations[0])
+    workers = (os.cpu_count() or 1) if workers is None else _validate.as_count(workers, "workers", error=InvalidInputError)
     seeds = _seeding.kernel_seeds(seed, len(positions), seed_offset)  # target i: seeds[i], whichever route
-    engine = _entry.make_solver(solver, params)
-    compiled = _solve_compiled(engine, template, positions, rotations, seeds, workers, progress, x0)
-    if compiled is None:
+    engine = ik.solver
+    if engine.batches(template, x0):
+        compiled = _solve_compiled(engine, template, positions, rotations, seeds, workers, progress, x0)
+    else:
         compiled = _solve_per_target(engine, template, positions, rotations, seeds, workers, progress, x0)
     return with_clearance(compiled, template)
 
@@ -149,15 +105,12 @@ def with_clearance(result: BatchResult, template) -> BatchResult:
     return dataclasses.replace(result, success=result.success & free, min_clearance=clearance, collision_free=free)
 
 
-def _solve_compiled(engine, template, positions, rotations, seeds, workers, progress, x0=None) -> BatchResult | None:
-    """The compiled batch (engine.batch_search), or None when the solver has none."""
+def _solve_compiled(engine, template, positions, rotations, seeds, workers, progress, x0=None) -> BatchResult:
+    """The compiled batch (engine.batch_search, for a solver whose `batches` says it has one)."""
     m = len(positions)
     previous = set_threads(workers)
-    try:
-        warm = engine.batch_search(template, positions[:1], None if rotations is None else rotations[:1], seeds[:1],
-                                   x0)
-        if warm is None:
-            return None
+    try:  # one row first: the kernel compiled or loaded before the clock starts
+        engine.batch_search(template, positions[:1], None if rotations is None else rotations[:1], seeds[:1], x0)
         chunk = m if progress is None else max(256, -(-m // 20))
         parts = []
         start = time.perf_counter()
@@ -194,7 +147,7 @@ def _solve_per_target(engine, template, positions, rotations, seeds, workers, pr
 
     def run_chunk(indices: np.ndarray) -> int:
         for i in indices:
-            problem = _entry.retarget(template, positions[i], None if rotations is None else rotations[i])
+            problem = template.aimed_at(positions[i], None if rotations is None else rotations[i])
             result = engine.solve_seeded(problem, int(seeds[i]), x0)
             q[i], pos_err[i], success[i], nfev[i], times[i] = (
                 result.q, result.position_error, result.success, result.nfev, result.time_s)
@@ -230,34 +183,17 @@ def connect_scheduler(address, timeout: float = 5.0):
     return _cluster.connect(address, timeout, what="scheduler")
 
 
-def _cluster_chunk(robot, positions, rotations, entropy, offset, options):
-    """One chunk on a Dask worker: the local solve_batch with the chunk's seed offset (one thread,
-    the workers being the parallelism). Returns the stacked arrays of its BatchResult."""
-    r = solve_batch(robot, positions, rotations, seed=entropy, seed_offset=offset, workers=1, **options)
+def _cluster_chunk(ik, positions, rotations, entropy, offset, x0):
+    """One chunk on a Dask worker: the local batch with the chunk's seed offset (one thread, the
+    workers being the parallelism). Returns the stacked arrays of its BatchResult."""
+    r = run_batch(ik, positions, rotations, seed=entropy, seed_offset=offset, workers=1, x0=x0)
     return (r.q, r.position_error, r.orientation_error, r.success, r.nfev, r.time_s, r.solver, r.robot,
             r.min_clearance, r.collision_free)
 
 
-def _solve_on_cluster(address, chunk_size, robot, positions, orientations, seed, seed_offset, progress,
-                      options) -> BatchResult:
-    """solve_batch over a Dask cluster: validated here, solved in chunks there, gathered in order."""
-    from .robot.library import load_robot
-
-    positions, rotations = _entry.stacked_targets(positions, orientations)
-    robot = load_robot(robot)
-    _entry.problem_from_options(  # every option checked here, before anything is sent
-        robot, positions[0], None if rotations is None else rotations[0],
-        **{k: options[k] for k in ("tool", "tol", "rot_tol", "orientation_weight", "position_weight", "q_ref",
-                                   "posture_weight", "limit_margin_weight", "scene", "self_collision",
-                                   "geometry")})
-    if options.get("x0") is not None:
-        as_joint_vector(robot, options["x0"], name="x0")
-    params = {k: v for k, v in options.items() if k not in (
-        "solver", "tool", "tol", "rot_tol", "orientation_weight", "position_weight", "q_ref", "posture_weight",
-        "limit_margin_weight", "scene", "self_collision", "geometry", "x0")}
-    _entry.make_solver(options["solver"], params)
-    if progress is not None and not callable(progress):
-        raise InvalidInputError(f"progress must be a callable or None; got {progress!r}")
+def _solve_on_cluster(address, chunk_size, ik, positions, rotations, seed, seed_offset, progress, x0) -> BatchResult:
+    """run_batch over a Dask cluster: validated here (the IK holds the options, checked when it was
+    built), solved in chunks there (each worker gets the pickled IK), gathered in order."""
     entropy = _seeding.root_entropy(seed)  # one draw for a Generator or None: every chunk shares it
     m = len(positions)
     own = isinstance(address, str) or not callable(getattr(address, "submit", None))
@@ -269,9 +205,8 @@ def _solve_on_cluster(address, chunk_size, robot, positions, orientations, seed,
         chunk_size = _validate.as_count(chunk_size, "chunk_size", error=InvalidInputError)
         bounds = [(lo, min(m, lo + chunk_size)) for lo in range(0, m, chunk_size)]
         start = time.perf_counter()
-        futures = [client.submit(_cluster_chunk, robot, positions[lo:hi],
-                                 None if rotations is None else rotations[lo:hi], entropy, seed_offset + lo,
-                                 options, pure=False, retries=3) for lo, hi in bounds]
+        futures = [client.submit(_cluster_chunk, ik, positions[lo:hi], None if rotations is None else rotations[lo:hi],
+                                 entropy, seed_offset + lo, x0, pure=False, retries=3) for lo, hi in bounds]
         chunk_of = {future.key: k for k, future in enumerate(futures)}
         parts = [None] * len(futures)
         for future, part in _cluster.completed(client, futures):

@@ -7,25 +7,21 @@ from __future__ import annotations
 
 import dataclasses
 import functools
-import math
-import os
 import time
 import weakref
 from dataclasses import dataclass
 
 import numpy as np
 
-from . import _entry, _seeding, _validate
-from ._kernels.threads import set_threads
-from .exceptions import InvalidInputError, InvalidParameterError
-from ._kernels.multistart import distinct_rows
+from . import _seeding, _validate
+from .exceptions import InvalidParameterError
 from .kinematics.decompose import branch_distance, nearest_copies, turn_copies, turn_joints
 from ._kernels.record import ENDED_BUDGET
 from .kinematics.fk import as_joint_vector
 from .result import IKResult, Status
-from .robot.library import load_robot
 from .robot.model import REVOLUTE
 from .solvers.analytic import results_of_rows
+from .solvers.base import get_solver
 from .solvers.redundant import sweep
 
 
@@ -90,79 +86,13 @@ def _order(robot, qs: np.ndarray, ref, weights) -> np.ndarray:
     return np.argsort(np.sqrt(((weights * d) ** 2).sum(axis=1)), kind="stable")
 
 
-def solve_all(robot, position=None, *, orientation=None, pose=None, rpy=None, rotvec=None,
-              quat_order: str = "wxyz", solver: str = "hybrid", max_solutions: int | None = None,
-              tool=None, seed=None, tol: float = 1e-6, rot_tol: float = 1e-6, distinct_tol: float = 1e-3,
-              attempts: int | None = None, patience: int | None = None, starts: int | None = None, q_ref=None,
-              posture_weight: float = 0.0,
-              limit_margin_weight: float = 0.0, orientation_weight: float = 0.1, position_weight: float = 1.0,
-              x0=None, joint_weights=None, copies: bool = False, scene=None, self_collision: bool = False,
-              geometry=None, collision_free_only: bool = False, free_joint: int | None = None, samples: int = 64,
-              **params) -> Solutions:
-    """Every distinct IK solution (branch) of one target.
-
-    A solver that lists its branches itself (the closed-form "analytic" solver: one kernel call,
-    every branch FK-checked) gives the complete list. The hybrid solver, on a target with as many
-    joints as dimensions (no collision checks, no secondary goals) and with neither `attempts` nor
-    `patience` given, runs Levenberg-Marquardt descents from configurations spread over the limits
-    (a randomly shifted Sobol sequence drawn from the seed) in one compiled call, joints whose
-    limits span a whole turn descended through their limits and wrapped back into them, and keeps
-    each success more than `distinct_tol` [rad or m] (max-norm, continuous joints and joints
-    spanning a turn wrapped) from every branch kept; it runs at least SPREAD_FIRST (192) starts and
-    stops once the later half of the starts run found no new branch, every branch found was
-    reached by at least two descents and at least 16 descents succeeded (or, with none
-    successful, after 768 starts), or at `starts`; the result's `starts` says how many ran, and
-    stopping at `starts` before that is reported in `warning` (more may exist). Any other solver (or the
-    hybrid given `attempts` or `patience`) runs up to `attempts` times (default 100), attempt i
-    seeded by `beekin._seeding.kernel_seeds(seed, attempts)[i]` and started from a uniform random
-    configuration drawn from that seed, keeping each distinct successful answer likewise; it stops
-    after `patience` attempts in a row (default 30) find nothing new, at `max_solutions`, or after
-    `attempts`; reaching a stated max_solutions or attempts is reported in the result's `warning`,
-    as is a redundant arm's continuous family.
-
-    Args:
-        robot: a Robot or a built-in name. position: (3,) target [m] or a (4, 4) pose.
-        orientation, pose, rpy, rotvec, quat_order: the target orientation, as in beekin.solve (a
-            (3, 3) matrix or a (4,) quaternion in quat_order; three numbers only as rpy= or rotvec=).
-        max_solutions: at most this many branches (>= 1), or None for all found.
-        starts: the spread search's largest number of descents (default SPREAD_STARTS = 2048; it
-            runs at least min(starts, 192) and stops as said above).
-        attempts, patience: the repeated-solve search's budget (see above).
-        q_ref, x0: (n,) reference posture [rad or m]; when either is given (q_ref first) the branches are
-            ordered by weighted joint distance to it (TRAC-IK's "Distance" mode) and each is shown by its
-            in-limit copy nearest it; else in branch order (the closed form's), each branch's copy nearest
-            the middle of the limits. q_ref is also the objective's preferred posture when posture_weight > 0.
-        joint_weights: (n,) weights of the distance (default 1).
-        copies: True lists every in-limit 2 pi copy as its own entry (after its branch's representative).
-        tol, rot_tol, tool, posture_weight, limit_margin_weight, orientation_weight, position_weight:
-            as beekin.solve.
-        scene, self_collision, geometry: collision checks as beekin.solve. Every branch that reaches
-            the target is listed then, each with its collision_free and min_clearance (success needs
-            collision_free), the collision-free ones first (each group in the order above);
-            collision_free_only=True lists only those.
-        free_joint, samples: for a 7-joint arm and a full pose, sweep joint free_joint (0-based) over
-            its range in `samples` steps and solve the other six at each (in closed form where
-            their chain has a decomposition, else by Newton steps warm-started along the sweep;
-            `solver` and its parameters are not used): the result samples the continuous family,
-            says so in `warning` and `sweep`, and lists each continuous branch's samples in order.
-        **params: the solver's hyper-parameters.
-    Returns:
-        Solutions (a list of IKResult, see there); when nothing met the tolerances, a one-element list
-        with the best attempt (success False).
-    """
-    if (solver == "analytic" and not params and pose is None and rpy is None and rotvec is None and tool is None
-            and q_ref is None and scene is None and not self_collision and geometry is None and quat_order == "wxyz"
-            and posture_weight == 0.0 and limit_margin_weight == 0.0 and joint_weights is None and not copies
-            and (attempts is None or (type(attempts) is int and attempts >= 1))
-            and (patience is None or (type(patience) is int and patience >= 1))
-            and (starts is None or (type(starts) is int and starts >= 1))
-            and type(distinct_tol) is float and 0.0 < distinct_tol < math.inf
-            and (max_solutions is None or (type(max_solutions) is int and max_solutions >= 1))
-            and free_joint is None):
-        fast = _analytic_all(robot, position, orientation, x0, seed, max_solutions, tol, rot_tol, orientation_weight,
-                             position_weight)
-        if fast is not None:
-            return fast
+def solutions(ik, position: np.ndarray, rotation: np.ndarray | None, *, x0=None, seed=None,
+              max_solutions: int | None = None, distinct_tol: float = 1e-3, attempts: int | None = None,
+              patience: int | None = None, starts: int | None = None, joint_weights=None, copies: bool = False,
+              collision_free_only: bool = False, free_joint: int | None = None, samples: int = 64) -> Solutions:
+    """beekin.IK.solve_all: every distinct branch of the validated target position (3,) [m], rotation
+    (3, 3) or None, with the IK's robot, solver and options (see beekin.solve_all)."""
+    _seeding.check_seed(seed)
     max_solutions = _validate.as_count(max_solutions, "max_solutions", optional=True)
     spread = attempts is None and patience is None  # the solver may spread its own starts
     attempts = 100 if attempts is None else _validate.as_count(attempts, "attempts")
@@ -171,13 +101,7 @@ def solve_all(robot, position=None, *, orientation=None, pose=None, rpy=None, ro
     distinct_tol = _validate.as_positive(distinct_tol, "distinct_tol [rad or m]", error=InvalidParameterError)
     if not isinstance(collision_free_only, (bool, np.bool_)):
         raise InvalidParameterError(f"collision_free_only must be True or False; got {collision_free_only!r}")
-    position, rotation = _validate.as_target(position, orientation, pose=pose, rpy=rpy, rotvec=rotvec,
-                                             quat_order=quat_order)
-    problem = _entry.problem_from_options(
-        robot, position, rotation, tool=tool, tol=tol, rot_tol=rot_tol,
-        orientation_weight=orientation_weight, position_weight=position_weight, q_ref=q_ref,
-        posture_weight=posture_weight, limit_margin_weight=limit_margin_weight, scene=scene,
-        self_collision=self_collision, geometry=geometry)
+    problem = ik.problem_at(position, rotation)
     robot = problem.robot
     ref = problem.q_ref
     if ref is None and x0 is not None:
@@ -190,16 +114,25 @@ def solve_all(robot, position=None, *, orientation=None, pose=None, rpy=None, ro
             raise InvalidParameterError("joint_weights must be >= 0")
     if free_joint is not None:
         return _swept(problem, free_joint, samples, seed, max_solutions)
-    instance = _entry.make_solver(solver, params)
+    instance = ik.solver
+    if rotation is not None and problem.q_ref is None and joint_weights is None and not copies:
+        found = instance.branch_rows(ik.prepared(True), position, rotation, ik.start(x0))
+        if found is not None:  # every branch in one compiled call
+            rows, k, elapsed = found
+            warning = None
+            if max_solutions is not None and k > max_solutions:
+                warning = f"max_solutions={max_solutions} reached: {k - max_solutions} more branches not listed"
+                k = max_solutions
+            kept = results_of_rows(rows, k, elapsed, robot.name, problem.tol, problem.rot_tol)
+            return Solutions(kept, None, range(k), warning is None, warning, robot)
     root = _seeding.root_entropy(seed)  # drawn once: attempt i's seed does not depend on how many ran
     warning = None
     starts_run = None
 
-    lister = getattr(instance, "branch_solutions", None)
-    if callable(lister):
+    if instance.lists_branches:
         instance.warm_up(problem)
         start = time.perf_counter()
-        qs = lister(problem)
+        qs = instance.branch_solutions(problem)
         elapsed = time.perf_counter() - start
         if len(qs) == 0:  # nothing within reach: the solver's own (failed) answer
             return Solutions([instance.solve_seeded(problem, int(_seeding.kernel_seeds(root, 1)[0]))], None, [0], complete=True,
@@ -210,15 +143,9 @@ def solve_all(robot, position=None, *, orientation=None, pose=None, rpy=None, ro
         if max_solutions is not None and len(qs) > max_solutions:
             warning = f"max_solutions={max_solutions} reached: {len(qs) - max_solutions} more branches not listed"
             qs = qs[:max_solutions]
-        builder = getattr(instance, "branch_results", None)
-        if callable(builder):  # one compiled call for every branch's re-check
-            kept = builder(problem, qs, elapsed)
-        else:
-            per = elapsed / len(qs)
-            kept = [instance._result(problem, q, problem.cost(q), 1, 1, _NO_HISTORY, ENDED_BUDGET, per) for q in qs]
-        kept = [_checked(problem, r) for r in kept]
-        complete = warning is None and getattr(instance, "lists_every_branch", lambda p: True)(problem)
-    elif (spread and callable(getattr(instance, "spread_search", None)) and problem.record.collision is None
+        kept = [_checked(problem, r) for r in instance.branch_results(problem, qs, elapsed)]
+        complete = warning is None and instance.lists_every_branch(problem)
+    elif (spread and instance.spreads_starts and problem.record.collision is None
           and problem.record.secondary is None and _redundancy(robot, problem.orientation) == 0):
         (ends, kept), warning, starts_run = _spread_search(instance, problem, starts, root, distinct_tol,
                                                            max_solutions)
@@ -385,25 +312,8 @@ def _spread_search(instance, problem, starts: int, root, distinct_tol: float, ma
     results = []
     for q in ends:
         f = problem.cost(q)
-        results.append(instance._result(problem, q, f, total, 1, np.array([f]), ENDED_BUDGET, per))
+        results.append(instance.make_result(problem, q, f, total, 1, np.array([f]), ENDED_BUDGET, per))
     return (ends, results), warning, ran
-
-
-def _analytic_all(robot, position, orientation, x0, seed, max_solutions, tol, rot_tol, orientation_weight,
-                  position_weight) -> Solutions | None:
-    """solve_all with the closed form in one compiled call (_entry.analytic_rows), or None when the
-    general route must answer (it gives the same list, or the error)."""
-    found = _entry.analytic_rows(robot, position, orientation, x0, seed, (tol, rot_tol, orientation_weight,
-                                                                          position_weight), 1)
-    if found is None:
-        return None
-    entry, rows, k, elapsed = found  # entry: (robot, geometry, robot name, ...)
-    warning = None
-    if max_solutions is not None and k > max_solutions:
-        warning = f"max_solutions={max_solutions} reached: {k - max_solutions} more branches not listed"
-        k = max_solutions
-    kept = results_of_rows(rows, k, elapsed, entry[2], tol, rot_tol)
-    return Solutions(kept, None, range(k), warning is None, warning, entry[0])  # (positional: a faster call)
 
 
 def _swept(problem, free_joint, samples, seed, max_solutions) -> Solutions:
@@ -418,8 +328,8 @@ def _swept(problem, free_joint, samples, seed, max_solutions) -> Solutions:
         raise InvalidParameterError("free_joint needs a full pose: give an orientation with the position")
     if problem.scene is not None or problem.self_collision:
         raise InvalidParameterError("free_joint does not check collisions: drop scene / self_collision")
-    analytic = _entry.make_solver("analytic", {})
-    T = analytic._flange_pose(problem)
+    analytic = get_solver("analytic")()
+    T = analytic.flange_pose(problem)
     start = time.perf_counter()
     found = sweep(robot, T, int(free_joint), samples, seed=int(_seeding.kernel_seeds(_seeding.root_entropy(seed), 1)[0]))
     elapsed = time.perf_counter() - start
@@ -498,66 +408,3 @@ class SolutionTable:
 
     def __len__(self) -> int:
         return len(self.row)
-
-
-def solve_all_batch(robot, positions=None, orientations=None, *, poses=None, rpy=None, rotvec=None,
-                    quat_order: str = "wxyz", solver: str = "analytic", workers: int | None = None, seed=None,
-                    tol: float = 1e-6, rot_tol: float = 1e-6, tool=None, orientation_weight: float = 0.1,
-                    position_weight: float = 1.0, **options) -> SolutionTable:
-    """beekin.solve_all for each of m targets, in one SolutionTable (long format).
-
-    Targets as beekin.solve_batch: positions (m, 3) [m] with orientations (m, 3, 3) or (m, 4)
-    quaternions in `quat_order`, or poses (m, 4, 4), or ``rpy=`` / ``rotvec=`` (m, 3) [rad]. A
-    closed-form solver (solver "analytic") solves every target in one compiled parallel call
-    (`workers` threads, default all cores); entries equal solve_all's target by target, in its
-    order (branch order, each branch's copy nearest the middle of the limits). Any other solver,
-    or any further solve_all option in `options` (max_solutions, q_ref, x0, attempts, ...), runs
-    solve_all target by target with that seed and those options.
-    """
-    positions, rotations = _entry.stacked_targets(positions, orientations, poses=poses, rpy=rpy, rotvec=rotvec,
-                                                  quat_order=quat_order)
-    workers = (os.cpu_count() or 1) if workers is None else _validate.as_count(workers, "workers", error=InvalidInputError)
-    instance = _entry.make_solver(solver, {})
-    lister = getattr(instance, "all_batch", None)
-    template = None
-    if callable(lister) and rotations is not None and not options:
-        template = _entry.problem_from_options(robot, positions[0], rotations[0], tool=tool, tol=tol, rot_tol=rot_tol,
-                                               orientation_weight=orientation_weight, position_weight=position_weight)
-    if template is not None and lister(template, positions[:1], rotations[:1]) is not None:  # compiled or loaded
-        previous = set_threads(workers)
-        try:
-            start = time.perf_counter()
-            row, branch, q, pe, re, fun, copies, _found = lister(template, positions, rotations)
-            total = time.perf_counter() - start
-        finally:
-            set_threads(previous)
-        success = (pe <= template.tol) & (re <= template.rot_tol)
-        return SolutionTable(row, branch, q, pe, re, success, copies, fun, total, instance.name,
-                             template.robot.name, True)
-    rows, branches, qs, pes, res, oks, copies, funs = [], [], [], [], [], [], [], []
-    complete = True
-    warnings = {}
-    start = time.perf_counter()
-    for i in range(len(positions)):
-        found = solve_all(robot, positions[i], orientation=None if rotations is None else rotations[i], solver=solver,
-                          seed=seed, tol=tol, rot_tol=rot_tol, tool=tool, orientation_weight=orientation_weight,
-                          position_weight=position_weight, **options)
-        complete = complete and found.complete
-        if found.warning:
-            warnings[i] = found.warning
-        for b, r in zip(found.branch, found):
-            rows.append(i)
-            branches.append(b)
-            qs.append(r.q)
-            pes.append(r.position_error)
-            res.append(r.orientation_error)
-            oks.append(r.success)
-            funs.append(r.fun)
-        copies += [len(c) for c in found.copies]
-    total = time.perf_counter() - start
-    n = load_robot(robot).dof
-    return SolutionTable(np.asarray(rows, dtype=np.int64), np.asarray(branches, dtype=np.int64),
-                         np.asarray(qs, dtype=float).reshape(-1, n), np.asarray(pes, dtype=float),
-                         None if rotations is None else np.asarray(res, dtype=float), np.asarray(oks, dtype=bool),
-                         np.asarray(copies, dtype=np.int64), np.asarray(funs, dtype=float), total, solver,
-                         load_robot(robot).name, complete, warnings)

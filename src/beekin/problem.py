@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import copy
+import functools
 import math
 import weakref
 from dataclasses import dataclass, field
@@ -13,7 +15,7 @@ from ._kernels.objective import cost as _cost, pose_errors as _pose_errors
 from ._kernels.collision import min_clearance as _min_clearance, min_clearances_into as _min_clearances_into
 from ._kernels.record import ProblemRecord, Secondary
 from ._kernels.rotation import rotation_defect
-from ._validate import MAX_POSITION
+from . import _validate
 from .exceptions import InvalidInputError
 from .kinematics.fk import PackedChain, as_joint_vector, pack_chain, tip_point
 from .robot.library import load_robot
@@ -22,29 +24,9 @@ from .scene import Scene, as_scene, collision_record
 
 
 def as_vector3(value, name: str) -> np.ndarray:
-    """Validate a 3-vector [m]: three finite numbers, each within _validate.MAX_POSITION."""
-    try:
-        arr = np.asarray(value, dtype=np.float64)
-    except (TypeError, ValueError):
-        raise InvalidInputError(f"{name} must be 3 numbers (x, y, z) in metres; got {value!r}") from None
-    if arr.shape != (3,):
-        raise InvalidInputError(f"{name} must be 3 numbers (x, y, z) in metres; got {arr.size} values")
-    if not (math.isfinite(arr[0]) and math.isfinite(arr[1]) and math.isfinite(arr[2])):
-        raise InvalidInputError(f"{name} must be finite; got {arr.tolist()}")
-    if max(abs(arr[0]), abs(arr[1]), abs(arr[2])) > MAX_POSITION:  # beyond it the kernels overflow
-        raise InvalidInputError(f"{name} is {arr.tolist()}: a coordinate beyond {MAX_POSITION:g} m is refused")
-    return np.ascontiguousarray(arr)
-
-
-def as_tolerance(value, name: str) -> float:
-    """Validate a tolerance: a finite number >= 0."""
-    try:
-        tol = float(value)
-    except (TypeError, ValueError):
-        raise InvalidInputError(f"{name} must be a number >= 0; got {value!r}") from None
-    if not math.isfinite(tol) or tol < 0:
-        raise InvalidInputError(f"{name} must be a finite number >= 0; got {value!r}")
-    return tol
+    """Validate a 3-vector [m] under _validate's one rule (three finite numbers, each within
+    _validate.MAX_POSITION) -> (3,) float64."""
+    return _validate.as_position(value, name)
 
 
 class RobotData(NamedTuple):
@@ -152,6 +134,23 @@ class IKProblem:
         # Derived once, on creation (dataclasses.replace builds a new problem and a new record).
         object.__setattr__(self, "record", self._build_record())
 
+    def aimed_at(self, position: np.ndarray, rotation: np.ndarray | None) -> "IKProblem":
+        """This problem with another target: position (3,) [m] and rotation (3, 3) (None when this
+        problem is position only), both validated float64 arrays. Robot, tool point, goals,
+        tolerances and collision checks carry over, the record's other fields shared (its
+        collision geometry is not rebuilt)."""
+        position = np.ascontiguousarray(position, dtype=np.float64)
+        if (rotation is None) != (self.orientation is None):
+            raise InvalidInputError("aimed_at keeps the kind of target: a rotation exactly when the problem has one")
+        if rotation is not None:
+            rotation = np.ascontiguousarray(rotation, dtype=np.float64)
+        aimed = copy.copy(self)  # (its target-free kernel_problem, when derived, is shared)
+        object.__setattr__(aimed, "position", position)
+        object.__setattr__(aimed, "orientation", rotation)
+        object.__setattr__(aimed, "record", self.record._replace(
+            position=position, rotation=_IDENTITY if rotation is None else rotation))
+        return aimed
+
     @classmethod
     def create(cls, robot, position, *, tool=None, orientation=None, tol=1e-6, rot_tol=1e-6,
                orientation_weight: float = 0.1, q_ref=None, posture_weight: float = 0.0,
@@ -181,10 +180,10 @@ class IKProblem:
                 raise InvalidInputError("orientation is not a rotation matrix (R R^T != I or det R != +1)")
         if q_ref is not None:
             q_ref = as_joint_vector(robot, q_ref, name="q_ref")
-        return cls(robot, position, tool_point, orientation, as_tolerance(orientation_weight, "orientation_weight"),
-                   as_tolerance(tol, "tol"), as_tolerance(rot_tol, "rot_tol"), q_ref,
-                   as_tolerance(posture_weight, "posture_weight"),
-                   as_tolerance(limit_margin_weight, "limit_margin_weight"), geometry, scene, bool(self_collision))
+        number = _validate.as_tolerance
+        return cls(robot, position, tool_point, orientation, number(orientation_weight, "orientation_weight"),
+                   number(tol, "tol"), number(rot_tol, "rot_tol"), q_ref, number(posture_weight, "posture_weight"),
+                   number(limit_margin_weight, "limit_margin_weight"), geometry, scene, bool(self_collision))
 
     def _build_record(self) -> ProblemRecord:
         data = robot_data(self.robot)
@@ -211,6 +210,17 @@ class IKProblem:
                                       data.chain.pre, data.chain.joint_types)
         object.__setattr__(self, "pair_names", names)
         return col
+
+    @functools.cached_property
+    def kernel_problem(self) -> tuple:
+        """The target-free part of `record` as the compiled entry calls take it
+        (_kernels/entry.py): every field but position and rotation, in the record's order, as a
+        plain tuple, its Secondary (when given) as a plain (2,) tuple. Built once per problem."""
+        record = self.record
+        secondary = None if record.secondary is None else tuple(record.secondary)
+        return (record.pre, record.tip, record.joint_types, record.point_tool, record.point_last,
+                record.orientation_weight, record.centre, record.lower, record.upper, record.continuous, secondary,
+                record.collision, record.coupling)
 
     @property
     def checks_collisions(self) -> bool:
@@ -268,3 +278,4 @@ class IKProblem:
         if orientation_error is not None:
             ok = ok and orientation_error <= self.rot_tol
         return bool(ok)
+

@@ -1,13 +1,15 @@
 """One public solve in one compiled call: the hybrid search, the settling of its answer into the
 limits and the FK re-check, returning everything an IKResult needs.
 
-Why plain tuples: numba's dispatcher types a plain tuple of arrays, numbers and None in C (a type
-fingerprint), but a NamedTuple through its Python ``typeof``, field by field: measured ~2 us for a
-ProblemRecord and ~3.8 us for the 14-field HybridConfig per call, against ~0.3 us for the same
-values as plain tuples. So the caller passes ``record_fields`` (the ProblemRecord's fields as a
-plain tuple, its Secondary as a plain (2,) tuple) and ``settings`` (the HybridConfig's fields as a
-plain tuple), and the records are rebuilt here, in compiled code, where building a NamedTuple costs
-nothing. The rebuilt records have the types of the ones built in Python, so the search compiled
+The problem and its target come apart: ``problem`` is the target-free part of a ProblemRecord
+(every field but ``position`` and ``rotation``, in the record's order: see
+beekin.problem.IKProblem.kernel_problem), built once per solver object, and each call passes the
+target beside it. Why a plain tuple: numba's dispatcher types a plain tuple of arrays, numbers and
+None in C (a type fingerprint), but a NamedTuple through its Python ``typeof``, field by field:
+measured ~2 us for a ProblemRecord and ~3.8 us for the 14-field HybridConfig per call, against
+~0.3 us for the same values as plain tuples. So the caller passes ``problem`` (its Secondary as a
+plain (2,) tuple) and ``settings`` (the HybridConfig's fields as a plain tuple), and the records are
+built here, in compiled code, where building a NamedTuple costs nothing. The rebuilt records have the types of the ones built in Python, so the search compiled
 here is the very ``hybrid`` that every other route runs: same inputs, same answer, bit for bit.
 """
 
@@ -39,10 +41,11 @@ def _as_secondary(value):
 
 
 @nb.njit(cache=True, nogil=True, inline="always")
-def as_record(f):
-    """The ProblemRecord of the plain tuple f of its 15 fields (f[12] as for as_secondary)."""
-    return ProblemRecord(f[0], f[1], f[2], f[3], f[4], f[5], f[6], f[7], f[8], f[9], f[10], f[11],
-                         as_secondary(f[12]), f[13], f[14])
+def as_record(f, position, rotation):
+    """The ProblemRecord of the target-free problem f (a plain tuple of the record's 13 other
+    fields, f[10] as for as_secondary) aimed at position (3,) [m] and rotation (3, 3)."""
+    return ProblemRecord(f[0], f[1], f[2], f[3], f[4], position, rotation, f[5], f[6], f[7], f[8], f[9],
+                         as_secondary(f[10]), f[11], f[12])
 
 
 @nb.njit(cache=True, nogil=True, inline="always")
@@ -52,8 +55,9 @@ def as_hybrid_config(s):
 
 
 @nb.njit(cache=True, nogil=True)
-def hybrid_checked(record_fields, full, tol, rot_tol, settings, x0, seed_words, seed, derive, q_out):
-    """``hybrid`` (see _kernels/hybrid.py) on the record of `record_fields` with the config of
+def hybrid_checked(problem, position, rotation, full, tol, rot_tol, settings, x0, seed_words, seed, derive, q_out):
+    """``hybrid`` (see _kernels/hybrid.py) on the target-free `problem` aimed at position (3,) [m]
+    and rotation (3, 3) (the identity for position only), with the config of
     `settings` (plain tuples, see the module's note), from x0 (n,) (length 0: none), its answer
     settled into q_out (n,) [rad or m] (continuous joints wrapped, all clipped) and re-checked by
     FK there. The seed: with `derive` False, `seed` is the int64 kernel seed itself; with `derive`
@@ -70,7 +74,7 @@ def hybrid_checked(record_fields, full, tol, rot_tol, settings, x0, seed_words, 
             words = np.empty(1, dtype=np.uint32)
             words[0] = np.uint32(seed)
         seed = child_seeds(words, 1, 0).view(np.int64)[0]  # the same 64 bits as as_kernel_int
-    prob = as_record(record_fields)
+    prob = as_record(problem, position, rotation)
     q, fun, nfev, nit, history, success, timed_out = hybrid(prob, full, tol, rot_tol,
                                                            as_hybrid_config(settings), x0, seed)
     pe, ae = settle_and_check(q, prob, q_out)
@@ -78,13 +82,14 @@ def hybrid_checked(record_fields, full, tol, rot_tol, settings, x0, seed_words, 
 
 
 @nb.njit(cache=True, nogil=True)
-def hybrid_checked_clear(record_fields, full, tol, rot_tol, settings, x0, seed_words, seed, derive, q_out):
-    """hybrid_checked on a record with collision geometry (record_fields[13] a Collision), and the
+def hybrid_checked_clear(problem, position, rotation, full, tol, rot_tol, settings, x0, seed_words, seed, derive,
+                         q_out):
+    """hybrid_checked on a problem with collision geometry (problem[11] a Collision), and the
     clearance of its settled answer q_out (n,) in the same call: returns hybrid_checked's 8 values,
     then the smallest signed distance [m] over every checked pair at q_out and that pair's index in
     collision.pair_distances' order (collision.min_clearance: (inf, -1) with no pair)."""
     fun, nfev, nit, history, success, timed_out, pe, ae = hybrid_checked(
-        record_fields, full, tol, rot_tol, settings, x0, seed_words, seed, derive, q_out)
-    col = record_fields[13]
-    clearance, pair = min_clearance(q_out, col, record_fields[0], record_fields[2])
+        problem, position, rotation, full, tol, rot_tol, settings, x0, seed_words, seed, derive, q_out)
+    col = problem[11]
+    clearance, pair = min_clearance(q_out, col, problem[0], problem[2])
     return fun, nfev, nit, history, success, timed_out, pe, ae, clearance, pair

@@ -163,7 +163,7 @@ def cmd_solve_batch(args: argparse.Namespace) -> int:
 def _solve_batch_chunks(args, robot, options, first, chunks, client) -> int:
     """solve-batch on the file's chunks (the first one read), on the Dask `client` when given."""
     from ..batch import BatchResult
-    from ..batch import solve_batch
+    from ..api import solve_batch
     from ..targets_io import ChunkedTableWriter, count_rows
 
     writer = ChunkedTableWriter(args.out) if args.out else None
@@ -227,7 +227,8 @@ def _cmd_solve_batch_all(args: argparse.Namespace, robot, table) -> int:
     """solve-batch --all: beekin.solve_all_batch (one compiled parallel call for a closed-form solver,
     solve_all row by row otherwise), one output row per solution."""
     from ..targets_io import write_table
-    from ..multi import solve_all, solve_all_batch
+    from ..api import solve_all
+    from ..api import solve_all_batch
 
     collision = _collision_options(args)
     posture = {} if args.q_ref is None and not args.posture_weight else dict(q_ref=args.q_ref,
@@ -297,7 +298,7 @@ class _PlotSample:
 
 
 def cmd_solve_path(args: argparse.Namespace) -> int:
-    from ..path import solve_path
+    from ..api import solve_path
     from ..targets_io import ChunkedTableWriter, count_rows, iter_targets
 
     robot = robot_from_args(args)

@@ -231,7 +231,7 @@ def _sweep_options(args: argparse.Namespace) -> dict:
 
 
 def cmd_solve_all(args: argparse.Namespace, robot, orientation=None) -> int:
-    from ..multi import solve_all
+    from ..api import solve_all
 
     if args.q0 is not None:
         from ..exceptions import InvalidInputError

@@ -49,7 +49,7 @@ def parse_solver_list(text: str | Sequence[str]) -> tuple[str, ...]:
         raise InvalidInputError("no solver given; pass a comma-separated list such as mabc,pso")
     for name in names:
         cls = get_solver(name)
-        if not (issubclass(cls, ModifiedABC) or hasattr(cls, "evaluation_axis") or "max_nfev" in cls.Params.names()):
+        if cls().nominal_budget() is None:
             raise InvalidInputError(f"solver {name!r} has no evaluation budget (a closed form); the comparison "
                                     "measures searches by FK evaluations: leave it out")
     if len(set(names)) != len(names):
@@ -59,23 +59,12 @@ def parse_solver_list(text: str | Sequence[str]) -> tuple[str, ...]:
 
 def nominal_budget(solver: Solver) -> int:
     """The FK evaluations a solver is set to make (scouts of the bee colonies aside)."""
-    if isinstance(solver, ModifiedABC):
-        return mabc_budget(solver.params)
-    p = solver.params
-    if getattr(p, "max_nfev", None) is not None:
-        return int(p.max_nfev)
-    axis = solver.evaluation_axis(solver._cycles(), np.iinfo(np.int64).max)
-    return int(axis[-1])
+    return solver.nominal_budget()
 
 
 def evaluation_axis(solver: Solver, nit: int, nfev: int) -> np.ndarray:
     """(nit,) evaluations made by the end of each cycle of a finished run."""
-    if hasattr(solver, "evaluation_axis"):
-        return solver.evaluation_axis(nit, nfev)
-    if isinstance(solver, ModifiedABC):
-        p = solver.params
-        return np.minimum(p.sn + (p.sn + p.np) * np.arange(1, nit + 1, dtype=np.int64), nfev)
-    return np.round(np.linspace(nfev / nit, nfev, nit)).astype(np.int64)  # unknown solver: even spacing
+    return solver.evaluation_axis(nit, nfev)
 
 
 def make_solvers(names: Sequence[str], budget: str = "same", mabc_params: dict | None = None) -> dict[str, Solver]:

@@ -13,13 +13,14 @@ representative as well (e.g. joint 6 of the paper's PUMA spans 532 degrees, the 
 from __future__ import annotations
 
 import weakref
+from time import perf_counter
 from dataclasses import dataclass
 
 import numpy as np
 
 from .._kernels.analytic import MAX_BRANCHES, nearest_branch, settle_branches
 from .._kernels.analytic_geo import FAMILY_TWO_INTERSECTING_SEARCH, MAX_SEARCH_BRANCHES, search_ik_kernel
-from .._kernels.analytic_batch import (COL_COPIES, COL_FUN, COL_POS, COL_ROT, N, ROW_WIDTH, family_branches,
+from .._kernels.analytic_batch import (COL_FUN, COL_POS, COL_ROT, N, ROW_WIDTH, family_branches,
                                        gather_branches, pack_geometry, solve_many, solve_pose)
 from .._kernels.record import ENDED_BUDGET
 from .._validate import MAX_POSITION
@@ -369,6 +370,7 @@ class Analytic(Solver):
 
     name = "analytic"
     Params = AnalyticParams
+    lists_branches = True
 
     def _compile(self, problem):
         try:
@@ -382,7 +384,42 @@ class Analytic(Solver):
             solve_pose(closed_form_geometry(problem), problem.position, np.eye(3), _EMPTY, 0,
                        np.empty((MAX_BRANCHES, ROW_WIDTH)))
 
-    def _flange_pose(self, problem) -> np.ndarray:
+    def prepare(self, problem):
+        """For a full pose without collision checks on an arm the one-call kernels take: (problem,
+        its flat geometry vector, _result_base); otherwise the problem itself (the general route)."""
+        self.warm_up(problem)
+        if problem.orientation is None or problem.record.collision is not None or not has_flat_closed_form(
+                problem.robot):
+            return problem
+        return (problem, closed_form_geometry(problem), self._result_base(problem))
+
+    def solve_target(self, prepared, position, rotation, x0, seed):
+        if type(prepared) is not tuple:
+            return super().solve_target(prepared, position, rotation, x0, seed)
+        problem, geom, base = prepared
+        rows = np.empty(ROWS_SHAPE)
+        start = perf_counter()
+        k = solve_pose(geom, position, rotation, _EMPTY if x0 is None else x0, 0, rows)
+        elapsed = perf_counter() - start
+        if k <= 0:  # out of reach or outside the limits: the general route reports the reference, unsolved
+            return super().solve_target(problem, position, rotation, x0, seed)
+        pe, re, f = rows[0, COL_POS:COL_FUN + 1].tolist()
+        q = rows[0, :N].copy()
+        if pe <= problem.tol and re <= problem.rot_tol:
+            return self._converged(base, q, f, pe, re, k, 1, np.array([f]), elapsed)
+        return self.make_result(problem, q, f, k, 1, np.array([f]), ENDED_BUDGET, elapsed, (q, pe, re), base)
+
+    def branch_rows(self, prepared, position, rotation, x0):
+        if type(prepared) is not tuple:
+            return None
+        ref = _EMPTY if x0 is None else np.concatenate([x0, np.ones(6)])  # (reference, weights)
+        rows = np.empty(ROWS_SHAPE)
+        start = perf_counter()
+        k = solve_pose(prepared[1], position, rotation, ref, 1, rows)
+        elapsed = perf_counter() - start
+        return None if k <= 0 else (rows, k, elapsed)
+
+    def flange_pose(self, problem) -> np.ndarray:
         if problem.orientation is None:
             raise InvalidInputError("solver 'analytic' needs a full pose: give an orientation (3x3) with the position")
         T = np.eye(4)
@@ -392,7 +429,7 @@ class Analytic(Solver):
 
     def branch_solutions(self, problem) -> np.ndarray:
         """Every closed-form branch (k, 6) [rad] of `problem`'s pose within the limits, FK-checked."""
-        return branch_solutions(problem.robot, self._flange_pose(problem))
+        return branch_solutions(problem.robot, self.flange_pose(problem))
 
     def branch_results(self, problem, qs: np.ndarray, elapsed: float) -> list[IKResult]:
         """IKResults of the branches qs (k, 6) [rad] of `problem` (from branch_solutions, taking
@@ -436,7 +473,7 @@ class Analytic(Solver):
         return [c for q in self.branch_solutions(problem) for c in turn_copies(problem.robot, q)]
 
     def search(self, problem, seed, x0):
-        self._flange_pose(problem)  # refuses a position-only problem
+        self.flange_pose(problem)  # refuses a position-only problem
         if problem.record.collision is not None or not has_flat_closed_form(problem.robot):
             return self._search_branches(problem, x0)
         geom = closed_form_geometry(problem)
@@ -472,15 +509,16 @@ class Analytic(Solver):
         f = problem.cost(q)
         return q, f, found, 1, np.array([f]), ENDED_BUDGET
 
+    def batches(self, problem, x0):
+        """Full poses without a start x0 or collision checks, for a closed form the entry kernels
+        take; the per-target route refuses a position-only target with the message, picks the branch
+        nearest x0, and with collision checks the collision-free branch of each target."""
+        return (problem.orientation is not None and x0 is None and problem.record.collision is None
+                and has_flat_closed_form(problem.robot))
+
     def batch_search(self, problem, positions, rotations, seeds, x0=None):
         """Every target in one compiled prange call: the branch nearest the middle of the limits (as
-        `solve` without x0), settled and FK-checked in the kernel; None (the per-target route) with a
-        start x0 (the branch nearest it), with collision checks, or for a closed form outside the
-        entry kernels' families."""
-        if (rotations is None or x0 is not None or problem.record.collision is not None
-                or not has_flat_closed_form(problem.robot)):
-            return None  # the per-target route refuses a position-only target with the message, and
-            # with collision checks picks the collision-free branch of each target
+        `solve` without x0), settled and FK-checked in the kernel (where `batches` says so)."""
         geom = closed_form_geometry(problem)
         m = len(positions)
         out = np.empty((m, 1, ROW_WIDTH))
@@ -493,14 +531,14 @@ class Analytic(Solver):
         success = (pe <= problem.tol) & (re <= problem.rot_tol)
         return rows[:, :6].copy(), pe, re, success, counts
 
+    def batches_branches(self, problem):
+        return has_flat_closed_form(problem.robot)
+
     def all_batch(self, problem, positions, rotations):
         """Every branch of every target in one compiled prange call (branch order, each nearest the
         middle of the limits). Returns (row (K,) int, branch (K,) int, q (K, 6) [rad], position error
         (K,) [m], orientation error (K,) [rad], objective (K,), copies (K,) int, found (K,) bool: False
-        for the one row of a target without a branch, which reports the middle of the limits), or None
-        (solve_all target by target) for a closed form outside the entry kernels' families."""
-        if not has_flat_closed_form(problem.robot):
-            return None
+        for the one row of a target without a branch, which reports the middle of the limits)."""
         geom = closed_form_geometry(problem)
         m = len(positions)
         buf = np.empty((m, MAX_BRANCHES, ROW_WIDTH))

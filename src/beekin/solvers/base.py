@@ -10,7 +10,7 @@ from typing import Any, ClassVar, Mapping
 import numpy as np
 
 from .._kernels.objective import settle_and_check
-from .._kernels.record import ENDED_TIME, ENDED_TOLERANCE
+from .._kernels.record import ENDED_BUDGET, ENDED_TIME, ENDED_TOLERANCE
 from .._seeding import kernel_seed
 from ..exceptions import UnknownNameError
 from ..kinematics.fk import as_joint_vector
@@ -38,16 +38,6 @@ def get_solver(name: str) -> type["Solver"]:
     return REGISTRY[name]
 
 
-def plain_fields(record) -> tuple:
-    """The fields of a ProblemRecord as a plain tuple, its Secondary (when given) as a plain (2,)
-    tuple: what Solver.solve_fields takes. (numba types a plain tuple in C, a NamedTuple in Python:
-    ~2 us per call for a ProblemRecord; see _kernels/entry.py.)"""
-    fields = tuple(record)
-    if record.secondary is not None:
-        fields = (*fields[:12], tuple(record.secondary), *fields[13:])
-    return fields
-
-
 def as_kernel_int(seed: int) -> int:
     """A 64-bit kernel seed in [0, 2**64) as the int64 with the same bits (what the kernels take)."""
     return seed - (1 << 64) if seed >= (1 << 63) else seed
@@ -66,7 +56,6 @@ class Solver:
 
     name: ClassVar[str] = ""
     Params: ClassVar[type[SolverParams]] = SolverParams
-    takes_fields: ClassVar[bool] = False  # True: solve_fields runs the search on plain record fields
 
     def __init__(self, params: SolverParams | Mapping[str, Any] | None = None, **kwargs) -> None:
         if isinstance(params, SolverParams):
@@ -99,6 +88,17 @@ class Solver:
         history (nit,), ended: a _kernels.record.ENDED_* code)."""
         raise NotImplementedError
 
+    def batches(self, problem: IKProblem, x0) -> bool:
+        """Whether batch_search solves targets like `problem`'s (its kind of target, its collision
+        checks), from the start x0 (None or (n,)), in one compiled call; else beekin.IK.solve_batch
+        runs solve_seeded per target."""
+        return False
+
+    def follows_paths(self, problem: IKProblem) -> bool:
+        """Whether path_search follows a path of targets like `problem`'s in one compiled call;
+        else beekin.IK.solve_path runs solve_seeded per pose."""
+        return False
+
     def batch_search(self, problem: IKProblem, positions: np.ndarray, rotations: np.ndarray | None,
                      seeds: np.ndarray, x0: np.ndarray | None = None):
         """Optional compiled batch (beekin.batch uses it when it returns something): solve the
@@ -106,14 +106,64 @@ class Solver:
         goals and tolerances of `problem`, target i seeded by the 64-bit seeds[i] (uint64), every
         search started from x0 (n,) [rad or m] (validated, continuous joints wrapped) when given. Returns
         (q (m, n), position error (m,) [m], orientation error (m,) [rad] or None, success (m,),
-        nfev (m,)), answers limit-enforced and FK-checked as by `solve`; None: no batch kernel."""
-        return None
+        nfev (m,)), answers limit-enforced and FK-checked as by `solve` (solvers whose `batches` is True)."""
+        raise NotImplementedError(f"solver {self.name!r} has no batch kernel")
 
     def path_search(self, problem: IKProblem, positions: np.ndarray, rotations: np.ndarray | None,
                     seeds: np.ndarray, q0: np.ndarray | None):
         """Optional compiled path (beekin.path uses it when it returns something): as batch_search,
-        but pose i starts from the answer at pose i - 1 (pose 0 from q0 (n,) when given)."""
+        but pose i starts from the answer at pose i - 1 (pose 0 from q0 (n,) when given) (solvers whose
+        `follows_paths` is True)."""
+        raise NotImplementedError(f"solver {self.name!r} has no path kernel")
+
+    # ------------------------------------------------------------------ what beekin.solve_all may ask
+    lists_branches: ClassVar[bool] = False  # True: branch_solutions lists every branch of a pose
+    spreads_starts: ClassVar[bool] = False  # True: spread_search runs descents from spread starts
+
+    def branch_solutions(self, problem: IKProblem) -> np.ndarray:
+        """Every branch (k, n) [rad or m] of `problem`'s target (solvers with lists_branches)."""
+        raise NotImplementedError(f"solver {self.name!r} does not list branches")
+
+    def branch_results(self, problem: IKProblem, qs: np.ndarray, elapsed: float) -> list[IKResult]:
+        """IKResults of the branches qs (k, n) of `problem` found together in `elapsed` [s]."""
+        per = elapsed / max(len(qs), 1)
+        return [self.make_result(problem, q, problem.cost(q), 1, 1, np.zeros(1), ENDED_BUDGET, per) for q in qs]
+
+    def lists_every_branch(self, problem: IKProblem) -> bool:
+        """Whether branch_solutions' list is complete for `problem`'s robot."""
+        return self.lists_branches
+
+    def branch_rows(self, prepared, position: np.ndarray, rotation: np.ndarray, x0):
+        """Every branch of one full pose in one compiled call, from this solver's prepared template
+        (see prepare): (rows, k, elapsed [s]) as the closed form's entry kernel writes them
+        (ordered by distance to x0 when given), or None where there is no such call (solve_all
+        then takes its general route)."""
         return None
+
+    def batches_branches(self, problem: IKProblem) -> bool:
+        """Whether all_batch lists every branch of many full poses like `problem`'s in one call."""
+        return False
+
+    def all_batch(self, problem: IKProblem, positions: np.ndarray, rotations: np.ndarray):
+        """Every branch of every target in one compiled call (solvers whose batches_branches is
+        True; see Analytic.all_batch)."""
+        raise NotImplementedError(f"solver {self.name!r} does not list branches in batches")
+
+    def spread_search(self, problem: IKProblem, unit, shift, first, opened, same, distinct_tol, min_successes=1):
+        """LM descents from spread starts (solvers with spreads_starts; see Hybrid.spread_search)."""
+        raise NotImplementedError(f"solver {self.name!r} has no spread search")
+
+    # ------------------------------------------------------------------ what the comparison reads
+    def evaluation_axis(self, nit: int, nfev: int) -> np.ndarray:
+        """(nit,) FK evaluations made by the end of each cycle of a finished run of nit cycles and
+        nfev evaluations (evenly spaced unless the solver knows better)."""
+        return np.round(np.linspace(nfev / nit, nfev, nit)).astype(np.int64)
+
+    def nominal_budget(self) -> int | None:
+        """The FK evaluations this solver is set to make (its max_nfev), or None: no evaluation
+        budget (a closed form)."""
+        max_nfev = self.params.to_dict().get("max_nfev")
+        return None if max_nfev is None else int(max_nfev)
 
     def solve(self, problem: IKProblem, *, rng=None, x0=None) -> IKResult:
         """Solve `problem`; rng is an int seed >= 0, a numpy Generator or None (see beekin._seeding)."""
@@ -130,17 +180,22 @@ class Solver:
         start = time.perf_counter()
         q, fun, nfev, nit, history, ended, checked = self.checked_search(problem, as_kernel_int(int(seed)), x0)
         elapsed = time.perf_counter() - start
-        return self._result(problem, q, fun, nfev, nit, history, ended, elapsed, checked)
+        return self.make_result(problem, q, fun, nfev, nit, history, ended, elapsed, checked)
 
-    def solve_fields(self, template: IKProblem, fields: tuple, seed_words: np.ndarray, x0=None,
-                     seed: int = 0) -> IKResult:
-        """solve_seeded on `template` retargeted, where `fields` (a plain tuple, see plain_fields)
-        is the record of the retargeted problem, from the kernel seed of target 0 of the entropy
-        whose little-endian uint32 words are seed_words (k,) (beekin._seeding.entropy_words; empty:
-        the entropy is `seed`, 0 <= seed < 2**32): the same answer, without building that problem. x0: None or a validated (n,) float64 start,
-        continuous joints already wrapped. Only for solvers with takes_fields (the beekin.solve
-        fast path, _entry.solve_for_call)."""
-        raise NotImplementedError(f"solver {self.name!r} takes a problem, not record fields")
+    def prepare(self, problem: IKProblem):
+        """What solve_target needs of `problem`, a template whose target each call replaces (the
+        robot, tool point, goals, tolerances and collision checks kept), built once per beekin.IK
+        and kind of target (position only or full pose), its kernels compiled. By default the
+        problem itself; a solver with a faster route keeps more (its compiled call's arguments)."""
+        self.warm_up(problem)
+        return problem
+
+    def solve_target(self, prepared, position: np.ndarray, rotation: np.ndarray | None, x0, seed) -> IKResult:
+        """Solve the template `prepared` (from prepare) aimed at position (3,) [m] and rotation
+        (3, 3) (None for a position-only template), both validated contiguous float64 arrays the
+        result may keep; x0: None or a validated (n,) float64 start, continuous joints wrapped;
+        seed: the user's seed (beekin._seeding). The one route of beekin.IK.solve."""
+        return self.solve_seeded(prepared.aimed_at(position, rotation), kernel_seed(seed), x0)
 
     def checked_search(self, problem: IKProblem, seed: int, x0: np.ndarray | None):
         """`search`, and optionally the settling and FK re-check of its answer in the same compiled
@@ -151,7 +206,7 @@ class Solver:
         pair in problem.pair_names (-1: none), as _kernels.collision.min_clearance gives them."""
         return (*self.search(problem, seed, x0), None)
 
-    def _result(self, problem, q, fun, nfev, nit, history, ended, elapsed, checked=None, base=None) -> IKResult:
+    def make_result(self, problem, q, fun, nfev, nit, history, ended, elapsed, checked=None, base=None) -> IKResult:
         """The IKResult of a search's answer q (n,) on `problem`. checked: None, or the settled answer
         and its FK errors (see checked_search); base: None, or _result_base(problem) built before."""
         # Continuous joints wrap, the others are clipped (compiled), then the errors are recomputed
@@ -273,6 +328,14 @@ class PopulationSolver(Solver):
     def tiny_config(self):
         """A config whose run is just long enough to compile every path of the kernel."""
         raise NotImplementedError
+
+    def cycles(self) -> int:
+        """The cycles a run makes (subclasses)."""
+        raise NotImplementedError
+
+    def nominal_budget(self) -> int:
+        budget = super().nominal_budget()
+        return int(self.evaluation_axis(self.cycles(), np.iinfo(np.int64).max)[-1]) if budget is None else budget
 
     def config(self, dof: int):
         """build_config(dof), built once per solver instance and dof."""

@@ -33,14 +33,14 @@ class BeeColony(ColonySolver):
     Params = BeeColonyParams
     move = STANDARD_MOVE
 
-    def _cycles(self) -> int:
+    def cycles(self) -> int:
         p = self.params
         return cycles_for_budget(p.max_nfev, p.mcn, p.sn, p.sn + p.np)
 
     def move_config(self) -> tuple[int, float, float, int, int | None]:
         """The cycles max_nfev allows (else mcn) and the evaluation budget; mr, sf and sf_window are
         unused by the standard move."""
-        return self._cycles(), 0.0, 1.0, 1, self.params.max_nfev
+        return self.cycles(), 0.0, 1.0, 1, self.params.max_nfev
 
     def evaluation_axis(self, nit: int, nfev: int) -> np.ndarray:
         """(nit,) evaluations made by the end of each cycle (nominal; scouts not counted)."""

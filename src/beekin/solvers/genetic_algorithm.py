@@ -42,13 +42,13 @@ class GeneticAlgorithm(PopulationSolver):
     Params = GeneticAlgorithmParams
     kernel = staticmethod(genetic_algorithm)
 
-    def _cycles(self) -> int:
+    def cycles(self) -> int:
         p = self.params
         return cycles_for_budget(p.max_nfev, p.generations, p.pop_size, p.pop_size - 1)
 
     def build_config(self, dof: int) -> GeneticConfig:
         p = self.params
-        return GeneticConfig(p.pop_size, self._cycles(), p.p_cross, p.eta_c, 1.0 / dof if p.p_mut is None else p.p_mut,
+        return GeneticConfig(p.pop_size, self.cycles(), p.p_cross, p.eta_c, 1.0 / dof if p.p_mut is None else p.p_mut,
                              p.eta_m, stopping(p, p.max_nfev))
 
     def tiny_config(self) -> GeneticConfig:

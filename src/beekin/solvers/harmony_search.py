@@ -40,13 +40,13 @@ class HarmonySearch(PopulationSolver):
     Params = HarmonySearchParams
     kernel = staticmethod(harmony_search)
 
-    def _cycles(self) -> int:
+    def cycles(self) -> int:
         p = self.params
         return cycles_for_budget(p.max_nfev, p.improvisations, p.hms, 1)
 
     def build_config(self, dof: int) -> HarmonyConfig:
         p = self.params
-        return HarmonyConfig(p.hms, self._cycles(), p.hmcr, p.par, p.bw_frac, stopping(p, p.max_nfev))
+        return HarmonyConfig(p.hms, self.cycles(), p.hmcr, p.par, p.bw_frac, stopping(p, p.max_nfev))
 
     def tiny_config(self) -> HarmonyConfig:
         return HarmonyConfig(2, 1, 0.9, 0.3, 0.01, WARM_STOPPING)

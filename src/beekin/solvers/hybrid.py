@@ -10,6 +10,7 @@ from __future__ import annotations
 import functools
 import time
 from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
 
@@ -18,7 +19,8 @@ from .._kernels.entry import hybrid_checked, hybrid_checked_clear
 from .._kernels.hybrid import HybridConfig, hybrid
 from .._kernels.multistart import descend_all, spread_branches
 from .._kernels.record import ENDED_BUDGET, ENDED_TIME
-from .base import Solver, plain_fields, register
+from .._seeding import seed_words
+from .base import Solver, register
 from .parameters import SolverParams, limit_of, param
 
 
@@ -58,6 +60,20 @@ _NO_WORDS = np.empty(0, dtype=np.uint32)  # hybrid_checked: the kernel seed is g
 _ONE_WORD = np.zeros(1, dtype=np.uint32)
 
 
+class _Prepared(NamedTuple):
+    """What Hybrid.solve_target needs of a template problem (see Hybrid.prepare)."""
+
+    problem: object
+    kernel_problem: tuple
+    full: bool
+    tol: float
+    rot_tol: float
+    dof: int
+    identity: np.ndarray
+    base: dict
+    settings: tuple
+
+
 def _outputs(m: int, n: int) -> tuple:
     """q (m, n), position error (m,), orientation error (m,), nfev (m,), success (m,), timed_out (m,)."""
     return (np.empty((m, n)), np.empty(m), np.empty(m), np.empty(m, dtype=np.int64), np.empty(m, dtype=np.bool_),
@@ -77,15 +93,17 @@ class Hybrid(Solver):
 
     name = "hybrid"
     Params = HybridParams
+    spreads_starts = True
 
     def _compile(self, problem):
         tiny = HybridParams(cycles=1, max_starts=2, time_limit=1.0)
-        fields = plain_fields(problem.record)
         kernel = hybrid_checked if problem.record.collision is None else hybrid_checked_clear
+        rec = problem.record
         for x0 in (np.empty(0), 0.5 * (problem.lower + problem.upper)):
-            for words, derive in ((_NO_WORDS, False), (_NO_WORDS, True), (_ONE_WORD, True)):
-                kernel(fields, problem.orientation is not None, float(problem.tol), float(problem.rot_tol),
-                       tuple(hybrid_config(tiny)), x0, words, 0, derive, np.empty(problem.robot.dof))
+            for words, derive in ((_NO_WORDS, False), (_ONE_WORD, True)):
+                kernel(problem.kernel_problem, rec.position, rec.rotation, problem.orientation is not None,
+                       float(problem.tol), float(problem.rot_tol), tuple(hybrid_config(tiny)), x0, words, 0, derive,
+                       np.empty(problem.robot.dof))
 
     def _settings(self) -> tuple:
         """The HybridConfig of this solver's parameters as a plain tuple (built once per instance)."""
@@ -95,75 +113,54 @@ class Hybrid(Solver):
         return settings
 
     def checked_search(self, problem, seed, x0):
-        if problem.record.collision is not None:  # the answer's clearance comes from the same call
-            return self._checked_clear(problem, plain_fields(problem.record), _NO_WORDS, seed, False, x0)[:-1]
+        rec = problem.record
         settled = np.empty(problem.robot.dof)
-        fun, nfev, nit, history, success, timed_out, pe, ae = hybrid_checked(
-            plain_fields(problem.record), problem.orientation is not None, float(problem.tol),
-            float(problem.rot_tol), self._settings(), _NO_START if x0 is None else x0, _NO_WORDS, seed, False, settled)
-        return (None, fun, nfev, nit, history, ENDED_TIME if (timed_out and not success) else ENDED_BUDGET,
-                (settled, pe, ae))
+        start = _NO_START if x0 is None else x0
+        if rec.collision is not None:  # the answer's clearance comes from the same call
+            fun, nfev, nit, history, success, timed_out, pe, ae, clearance, pair = hybrid_checked_clear(
+                problem.kernel_problem, rec.position, rec.rotation, problem.orientation is not None,
+                float(problem.tol), float(problem.rot_tol), self._settings(), start, _NO_WORDS, seed, False, settled)
+            checked = (settled, pe, ae, clearance, pair)
+        else:
+            fun, nfev, nit, history, success, timed_out, pe, ae = hybrid_checked(
+                problem.kernel_problem, rec.position, rec.rotation, problem.orientation is not None,
+                float(problem.tol), float(problem.rot_tol), self._settings(), start, _NO_WORDS, seed, False, settled)
+            checked = (settled, pe, ae)
+        return None, fun, nfev, nit, history, ENDED_TIME if (timed_out and not success) else ENDED_BUDGET, checked
 
-    takes_fields = True
+    def prepare(self, problem):
+        """The template's constants for solve_target: (problem, its target-free kernel problem, full
+        pose?, tol [m], rot_tol [rad], dof, the identity (a position-only target's rotation),
+        _result_base, plain settings), its kernel compiled."""
+        self.warm_up(problem)
+        return _Prepared(problem, problem.kernel_problem, problem.orientation is not None, float(problem.tol),
+                         float(problem.rot_tol), problem.robot.dof, problem.record.rotation,
+                         self._result_base(problem), self._settings())
 
-    def solve_fields(self, template, fields, seed_words, x0=None, seed=0):
-        # The beekin.solve fast path: one compiled call (seed, search, settling, FK re-check) on
-        # the retargeted record's fields; what depends on the template alone is looked up once.
-        constants = self._templates.get(template)
-        if constants is None:
-            constants = self._template_constants(template)
-        full, tol, rot_tol, dof, base, settings = constants
+    def solve_target(self, prepared, position, rotation, x0, seed):
+        # One compiled call: the kernel seed derived from the seed's words, the search, the
+        # settling and the FK re-check (and with collision checks the answer's clearance).
+        problem, kernel_problem, full, tol, rot_tol, dof, identity, base, settings = prepared
+        words = seed_words(seed)
         settled = np.empty(dof)
-        start = time.perf_counter()
-        fun, nfev, nit, history, success, timed_out, pe, ae = hybrid_checked(
-            fields, full, tol, rot_tol, settings, _NO_START if x0 is None else x0, seed_words, seed, True, settled)
-        elapsed = time.perf_counter() - start
-        if pe <= tol and (not full or ae <= rot_tol):  # reached (no collision checks on this path)
-            return self._converged(base, settled, fun, pe, ae if full else None, nfev, nit, history, elapsed)
-        return self._result(template, None, fun, nfev, nit, history,
-                            ENDED_TIME if (timed_out and not success) else ENDED_BUDGET, elapsed, (settled, pe, ae),
-                            base)
-
-    @functools.cached_property
-    def _templates(self) -> dict:
-        """IKProblem template -> what solve_fields and solve_scene_fields need of it (see
-        _template_constants)."""
-        return {}
-
-    def _template_constants(self, template) -> tuple:
-        """(full pose?, tol [m], rot_tol [rad], dof, _result_base, plain settings) of a template
-        problem, the kernel warmed up on it; kept for later calls (bounded: 256 templates)."""
-        self.warm_up(template)
-        known = self._templates
-        if len(known) >= 256:
-            known.clear()
-        constants = known[template] = (template.orientation is not None, float(template.tol), float(template.rot_tol),
-                                       template.robot.dof, self._result_base(template), self._settings())
-        return constants
-
-    def _checked_clear(self, problem, fields, seed_words, seed, derive, x0):
-        """checked_search's 7 values on a problem with collision checks, from one compiled call
-        (hybrid_checked_clear on the record `fields`, the seed as there), then the call's wall time [s]."""
-        settled = np.empty(problem.robot.dof)
-        start = time.perf_counter()
-        fun, nfev, nit, history, success, timed_out, pe, ae, clearance, pair = hybrid_checked_clear(
-            fields, problem.orientation is not None, float(problem.tol), float(problem.rot_tol), self._settings(),
-            _NO_START if x0 is None else x0, seed_words, seed, derive, settled)
-        elapsed = time.perf_counter() - start
-        return (None, fun, nfev, nit, history, ENDED_TIME if (timed_out and not success) else ENDED_BUDGET,
-                (settled, pe, ae, clearance, pair), elapsed)
-
-    def solve_scene_fields(self, template, fields, seed_words, x0=None, seed=0):
-        """solve_fields for a template with collision checks (the beekin.solve fast path with a scene
-        or self_collision, _entry.solve_scene_cached): `fields` the retargeted record's plain fields,
-        the seed as solve_fields takes it; the search, settling, FK and clearance re-checks of the
-        answer in one compiled call."""
-        constants = self._templates.get(template)
-        if constants is None:
-            constants = self._template_constants(template)
-        _, fun, nfev, nit, history, ended, checked, elapsed = self._checked_clear(template, fields, seed_words, seed,
-                                                                                   True, x0)
-        return self._result(template, None, fun, nfev, nit, history, ended, elapsed, checked, constants[4])
+        target = identity if rotation is None else rotation
+        start = _NO_START if x0 is None else x0
+        if problem.record.collision is not None:
+            t0 = time.perf_counter()
+            fun, nfev, nit, history, success, timed_out, pe, ae, clearance, pair = hybrid_checked_clear(
+                kernel_problem, position, target, full, tol, rot_tol, settings, start, words, 0, True, settled)
+            elapsed = time.perf_counter() - t0
+            checked = (settled, pe, ae, clearance, pair)
+        else:
+            t0 = time.perf_counter()
+            fun, nfev, nit, history, success, timed_out, pe, ae = hybrid_checked(
+                kernel_problem, position, target, full, tol, rot_tol, settings, start, words, 0, True, settled)
+            elapsed = time.perf_counter() - t0
+            if pe <= tol and (not full or ae <= rot_tol):  # reached
+                return self._converged(base, settled, fun, pe, ae if full else None, nfev, nit, history, elapsed)
+            checked = (settled, pe, ae)
+        return self.make_result(problem, None, fun, nfev, nit, history,
+                            ENDED_TIME if (timed_out and not success) else ENDED_BUDGET, elapsed, checked, base)
 
     def search(self, problem, seed, x0):
         start = np.empty(0) if x0 is None else np.ascontiguousarray(x0, dtype=np.float64)
@@ -171,6 +168,12 @@ class Hybrid(Solver):
             problem.record, problem.orientation is not None, problem.tol, problem.rot_tol,
             hybrid_config(self.params), start, seed)
         return q, fun, nfev, nit, history, ENDED_TIME if (timed_out and not success) else ENDED_BUDGET
+
+    def batches(self, problem, x0):
+        return True
+
+    def follows_paths(self, problem):
+        return True
 
     def batch_search(self, problem, positions, rotations, seeds, x0=None):
         return self._many(hybrid_batch, problem, positions, rotations, seeds, x0)

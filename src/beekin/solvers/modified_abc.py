@@ -6,8 +6,11 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+import numpy as np
+
 from .._kernels.colony import MODIFIED_MOVE
 from .base import register
+from .budget import mabc_budget
 from .colony_params import ColonyParams, ColonySolver
 from .parameters import param
 
@@ -31,6 +34,14 @@ class ModifiedABC(ColonySolver):
     name = "mabc"
     Params = ModifiedABCParams
     move = MODIFIED_MOVE
+
+    def evaluation_axis(self, nit: int, nfev: int) -> np.ndarray:
+        """(nit,) evaluations by the end of each cycle: the initial sources, then sn + np a cycle."""
+        p = self.params
+        return np.minimum(p.sn + (p.sn + p.np) * np.arange(1, nit + 1, dtype=np.int64), nfev)
+
+    def nominal_budget(self) -> int:
+        return mabc_budget(self.params)
 
     def move_config(self) -> tuple[int, float, float, int, int | None]:
         """mcn cycles, no evaluation budget; mr, sf and the 1/5-rule window (default one cycle's moves)."""

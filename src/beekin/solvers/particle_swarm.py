@@ -40,13 +40,13 @@ class ParticleSwarm(PopulationSolver):
     Params = ParticleSwarmParams
     kernel = staticmethod(particle_swarm)
 
-    def _cycles(self) -> int:
+    def cycles(self) -> int:
         p = self.params
         return cycles_for_budget(p.max_nfev, p.iterations, p.n_particles, p.n_particles)
 
     def build_config(self, dof: int) -> SwarmConfig:
         p = self.params
-        return SwarmConfig(p.n_particles, self._cycles(), p.w, p.c1, p.c2, p.vmax_frac, stopping(p, p.max_nfev))
+        return SwarmConfig(p.n_particles, self.cycles(), p.w, p.c1, p.c2, p.vmax_frac, stopping(p, p.max_nfev))
 
     def tiny_config(self) -> SwarmConfig:
         return SwarmConfig(2, 1, 0.7, 1.5, 1.5, 1.0, WARM_STOPPING)

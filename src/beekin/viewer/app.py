@@ -19,7 +19,7 @@ import numpy as np
 from ..api import solve
 from ..exceptions import BeekinError, InvalidInputError
 from ..kinematics.fk import as_joint_vector, fk
-from ..multi import solve_all
+from ..api import solve_all
 from ..orientation import rpy_to_matrix
 from ..robot.library import load_robot
 from ..scene import Scene, load_scene
