@@ -4,7 +4,7 @@ VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 
-.PHONY: demo test venv bench clean clean-cache fuzz
+.PHONY: demo test venv bench clean clean-cache fuzz docs lint
 
 $(STAMP): pyproject.toml
 	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
@@ -23,7 +23,16 @@ demo: $(STAMP)
 test: $(STAMP)
 	@command -v chromium >/dev/null 2>&1 || { apt-get update -qq && apt-get install -y -qq chromium; } >/dev/null 2>&1 \
 		|| echo "chromium not installed: the viewer's browser test will be skipped"
-	$(BIN)/python -m pytest
+	$(BIN)/ruff check src tests benchmarks
+	$(BIN)/python -m pytest -n 2
+
+lint: $(STAMP)
+	$(BIN)/ruff check src tests benchmarks
+
+# The API reference, built from the docstrings of the public names (beekin.__all__) into build/api;
+# any warning fails the build.
+docs: $(STAMP)
+	$(BIN)/python -W error -m pdoc --docformat google -o build/api beekin '!beekin\..*'
 
 # the property-based suite with many more examples (docs/reliability.md)
 fuzz: $(STAMP)

@@ -27,7 +27,7 @@ import time
 import numpy as np
 
 import beekin
-from beekin._kernels.analytic_batch import ROW_WIDTH, solve_pose  # internal: the kernel column only
+from beekin._kernels.analytic_batch import solve_pose  # internal: the kernel column only
 from beekin.kinematics.decompose import decompose, joint_frames
 from beekin.problem import IKProblem  # internal: the kernel column only
 from beekin.solvers.analytic import ROWS_SHAPE, closed_form_geometry  # internal: the kernel column only
@@ -189,7 +189,7 @@ def main() -> None:
         robot = robot_by_name(name)
         r = speed(robot, args.poses, args.rounds, args.seed)
 
-        def cell(k):
+        def cell(k, r=r):
             m, lo, hi = r[k]
             return f"{m:6.1f} [{lo:5.1f}-{hi:5.1f}]"
 

@@ -3,10 +3,12 @@
 For each target the variants run back to back in a rotating order (interleaved, so that load from
 other jobs on a shared machine falls on all of them alike):
 
-- public: ``beekin.solve(...)``, what a user calls;
+- public: ``ik.solve(...)`` on a ``beekin.IK`` built once, and ``beekin.solve(...)``, the one-off
+  shortcut, with the arguments users pass (targets as views of a pose ``T[:3, 3]``, ``T[:3, :3]``
+  or as copies; options as ``float``, ``np.float64`` or ``int``);
 - internal, create + solve: ``IKProblem.create`` then ``Solver.solve_seeded`` (labelled internal);
 - internal, search only: ``Solver.solve_seeded`` on a problem built beforehand (labelled internal);
-- internal, compiled kernel: the one compiled call beekin.solve makes (``_kernels.entry.hybrid_checked``:
+- internal, compiled kernel: the one compiled call ik.solve makes (``_kernels.entry.hybrid_checked``:
   search, settling, FK re-check) on arguments prepared beforehand (labelled internal);
 - peer: the Robotics Toolbox for Python's ``ets.ik_LM`` (C++) on the same target, where relevant.
 
@@ -15,6 +17,8 @@ medians (the runs split into --blocks blocks), so a loaded machine shows as a wi
 
 Protocols:
     paper: PUMA 560 (Table 1), position only, tol 1e-12 m (the hybrid; rtb ik_LM beside it);
+    options: the same targets, ``beekin.solve`` with its options as float, np.float64 or int and its
+           target as a view or a copy, and ``ik.solve``, each against the kernel alone;
     warm:  Panda full pose along a path, each pose seeded by the previous answer
            (``x0=prev``; rtb ``ik_LM(T, q0=prev)``), and ``solve_path`` on the same poses in pieces;
     limit: ``time_limit=0.001`` on an unreachable target: wall time and status;
@@ -47,7 +51,6 @@ from beekin import _seeding  # internal: the seeds the public call uses, for the
 from beekin._kernels.entry import hybrid_checked  # internal: the compiled call beekin.solve makes
 from beekin.problem import IKProblem  # internal
 from beekin.solvers import get_solver  # internal
-from beekin.solvers.base import plain_fields  # internal
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from hybrid_vs_rtb import rtb_ets  # noqa: E402  (the toolbox model, FK-checked against beekin's)
@@ -88,47 +91,91 @@ def rows(title: str, times: dict, peer: str | None) -> list[str]:
     return out + [""]
 
 
+def _kernel_call(ik, robot, tol: float):
+    """The compiled call ik.solve makes, on arguments prepared beforehand (internal): a function of
+    (position (3,), seed) -> the kernel's outputs."""
+    prepared = ik.prepared(False)
+    no_start, out = np.empty(0), np.empty(robot.dof)
+    identity = np.eye(3)
+    settings = prepared.settings
+
+    def call(position, i):
+        return hybrid_checked(prepared.kernel_problem, position, identity, False, tol, tol, settings, no_start,
+                              _seeding.seed_words(i), 0, True, out)
+    return call
+
+
 def paper(runs: int, seed: int) -> list[str]:
     robot = beekin.load_robot("puma560")
     ets = rtb_ets(robot)
     rng = np.random.default_rng(seed)
     qs = robot.lower + rng.random((runs, robot.dof)) * (robot.upper - robot.lower)
     poses = beekin.fk_batch(robot, qs)
-    points = np.ascontiguousarray(poses[:, :3, 3])
     engine = get_solver("hybrid")()
-    built = [IKProblem.create(robot, p, tol=1e-12) for p in points]
-    fields = [plain_fields(b.record) for b in built]  # internal: the kernel's arguments, prepared
-    no_words = np.empty(0, dtype=np.uint32)  # the kernel seed of seed=i is derived in the call, as for solve
-    settings = engine._settings()
-    no_start, out = np.empty(0), np.empty(robot.dof)
+    built = [IKProblem.create(robot, T[:3, 3], tol=1e-12) for T in poses]
+    ik = beekin.IK(robot, tol=1e-12)
+    kernel_call = _kernel_call(ik, robot, 1e-12)
+    points = np.ascontiguousarray(poses[:, :3, 3])  # (the kernel alone is handed prepared copies)
     tol = 0.5 * 1e-12 ** 2
     mask = [1, 1, 1, 0, 0, 0]
-    public, kernel, peer = ("public `beekin.solve(robot, p, tol=1e-12, seed=i)`",
-                            "internal: compiled kernel `hybrid_checked` (prepared arguments)", "rtb `ets.ik_LM`")
+    public, ik_name, kernel, peer = ("public `beekin.solve(robot, T[:3, 3], tol=1e-12, seed=i)`",
+                                     "public `ik.solve(T[:3, 3], seed=i)`",
+                                     "internal: compiled kernel `hybrid_checked` (prepared arguments)", "rtb `ets.ik_LM`")
     variants = {
-        public: lambda i: beekin.solve(robot, points[i], tol=1e-12, seed=i),
+        public: lambda i: beekin.solve(robot, poses[i][:3, 3], tol=1e-12, seed=i),
+        ik_name: lambda i: ik.solve(poses[i][:3, 3], seed=i),
         "internal: `IKProblem.create` + `solve_seeded`": lambda i: engine.solve_seeded(
-            IKProblem.create(robot, points[i], tol=1e-12), _seeding.kernel_seed(i)),
+            IKProblem.create(robot, poses[i][:3, 3], tol=1e-12), _seeding.kernel_seed(i)),
         "internal: `solve_seeded` on a built problem": lambda i: engine.solve_seeded(built[i], _seeding.kernel_seed(i)),
-        kernel: lambda i: hybrid_checked(fields[i], False, 1e-12, 1e-12, settings, no_start, no_words, i, True, out),
+        kernel: lambda i: kernel_call(points[i], i),
         peer: lambda i: ets.ik_LM(poses[i], tol=tol, mask=mask, joint_limits=True, ilimit=30, slimit=100),
     }
     interleaved(variants, 20)  # compile / load / warm every route
     times = interleaved(variants, runs)
     ratio, low, high = spread(times, public, peer, BLOCKS)
-    # The overhead above the kernel from the two alone, alternating: with the other three calls in
-    # the rotation, each evicts part of the processor caches the next one needs, which costs the
-    # public call's Python more than the compiled kernel (both figures are printed).
-    pair = interleaved({public: variants[public], kernel: variants[kernel]}, runs)
-    above = [np.median(a) - np.median(b) for a, b in zip(np.array_split(pair[public], BLOCKS),
-                                                         np.array_split(pair[kernel], BLOCKS))]
-    gap = 1e6 * (np.median(pair[public]) - np.median(pair[kernel]))
-    rotation_gap = 1e6 * (np.median(times[public]) - np.median(times[kernel]))
     return rows(f"Paper protocol (PUMA 560, position, 1e-12 m), hybrid, {runs} targets", times, peer) + [
-        verdict("public / ik_LM, median", ratio, 0.6, f"{ratio:.2f}x (blocks {low:.2f}-{high:.2f}x)"),
-        verdict("public - kernel, median [us], the two alternating", gap, 5.0,
-                f"{gap:.1f} us (blocks {1e6 * min(above):.1f}-{1e6 * max(above):.1f} us; "
-                f"{rotation_gap:.1f} us in the five-call rotation above)"), ""]
+        verdict("`beekin.solve` / ik_LM, median", ratio, 0.45, f"{ratio:.2f}x (blocks {low:.2f}-{high:.2f}x)"), ""]
+
+
+def options(runs: int, seed: int) -> list[str]:
+    """What the public calls cost above the kernel alone, with the options and targets in the forms
+    users pass them. Each public call alternates with the kernel alone (two calls in turn: with more
+    calls in the rotation, each evicts part of the processor caches the next one needs)."""
+    robot = beekin.load_robot("puma560")
+    rng = np.random.default_rng(seed)
+    qs = robot.lower + rng.random((runs, robot.dof)) * (robot.upper - robot.lower)
+    poses = beekin.fk_batch(robot, qs)
+    points = np.ascontiguousarray(poses[:, :3, 3])
+    ik = beekin.IK(robot, tol=1e-12)
+    kernel_call = _kernel_call(ik, robot, 1e-12)
+    kernel = "internal: compiled kernel alone"
+    forms = {
+        "`ik.solve(T[:3, 3], seed=i)`": lambda i: ik.solve(poses[i][:3, 3], seed=i),
+        "`ik.solve(p, seed=i)`, p a copy": lambda i: ik.solve(points[i], seed=i),
+        "`beekin.solve(robot, p, tol=1e-12)`, p a copy": lambda i: beekin.solve(robot, points[i], tol=1e-12, seed=i),
+        "`beekin.solve(robot, T[:3, 3], tol=1e-12)`": lambda i: beekin.solve(robot, poses[i][:3, 3], tol=1e-12, seed=i),
+        "`beekin.solve(..., tol=np.float64(1e-12))`, a view": lambda i: beekin.solve(
+            robot, poses[i][:3, 3], tol=np.float64(1e-12), seed=i),
+        "`beekin.solve(..., tol=1e-12, position_weight=1)` (an int), a view": lambda i: beekin.solve(
+            robot, poses[i][:3, 3], tol=1e-12, position_weight=1, seed=i),
+        "`beekin.solve(robot, list(p), tol=1e-12)`, a list": lambda i: beekin.solve(
+            robot, points[i].tolist(), tol=1e-12, seed=i),
+    }
+    out = [f"### Above the kernel alone (PUMA 560, position, 1e-12 m), hybrid, {runs} targets", "",
+           "| call | median [us] | kernel alone [us] | above the kernel [us] (blocks) |", "|---|---|---|---|"]
+    verdicts = []
+    for name, call in forms.items():
+        pair = {name: call, kernel: lambda i: kernel_call(points[i], i)}
+        interleaved(pair, 20)
+        times = interleaved(pair, runs)
+        above = [np.median(a) - np.median(b) for a, b in zip(np.array_split(times[name], BLOCKS),
+                                                             np.array_split(times[kernel], BLOCKS))]
+        gap = 1e6 * (np.median(times[name]) - np.median(times[kernel]))
+        out.append(f"| {name} | {1e6 * np.median(times[name]):.1f} | {1e6 * np.median(times[kernel]):.1f} | "
+                   f"{gap:.1f} ({1e6 * min(above):.1f}-{1e6 * max(above):.1f}) |")
+        limit = 3.0 if name.startswith("`ik.solve") else 8.0
+        verdicts.append(verdict(f"{name} minus the kernel [us]", gap, limit, f"{gap:.1f} us"))
+    return out + [""] + verdicts + [""]
 
 
 def warm(runs: int, seed: int) -> list[str]:
@@ -141,30 +188,34 @@ def warm(runs: int, seed: int) -> list[str]:
     poses = beekin.fk_batch(robot, qs)
     points = np.ascontiguousarray(poses[:, :3, 3])
     rotations = np.ascontiguousarray(poses[:, :3, :3])
-    engine = get_solver("hybrid")()
-    previous = {"public": qs[0], "internal": qs[0], "rtb": qs[0]}
+    ik = beekin.IK(robot)
+    previous = {"ik": qs[0], "public": qs[0], "rtb": qs[0]}
     tol = 0.5 * 1e-6 ** 2
 
-    def public(i):
-        previous["public"] = beekin.solve(robot, points[i], orientation=rotations[i], x0=previous["public"], seed=i).q
+    def with_ik(i):
+        T = poses[i]
+        previous["ik"] = ik.solve(T[:3, 3], T[:3, :3], x0=previous["ik"], seed=i).q
 
-    def internal(i):
-        problem = IKProblem.create(robot, points[i], orientation=rotations[i])
-        previous["internal"] = engine.solve_seeded(problem, _seeding.kernel_seed(i), previous["internal"]).q
+    def public(i):
+        T = poses[i]
+        previous["public"] = beekin.solve(robot, T[:3, 3], orientation=T[:3, :3], x0=previous["public"], seed=i).q
 
     def peer(i):
         previous["rtb"] = np.asarray(ets.ik_LM(poses[i], q0=previous["rtb"], tol=tol, joint_limits=True,
                                                ilimit=30, slimit=100)[0], dtype=float)
 
-    name, peer_name = "public `beekin.solve(panda, p, orientation=R, x0=prev)`", "rtb `ets.ik_LM(T, q0=prev)`"
-    variants = {name: public, "internal: `IKProblem.create` + `solve_seeded`": internal, peer_name: peer}
+    ik_name = "public `ik.solve(T[:3, 3], T[:3, :3], x0=prev)`"
+    name, peer_name = "public `beekin.solve(panda, T[:3, 3], orientation=T[:3, :3], x0=prev)`", "rtb `ets.ik_LM(T, q0=prev)`"
+    variants = {ik_name: with_ik, name: public, peer_name: peer}
     interleaved(variants, 20)
     times = interleaved(variants, runs)
-    ratio, low, high = spread(times, name, peer_name, BLOCKS)
+    mean_ik = float(np.mean(times[ik_name]) / np.mean(times[peer_name]))
+    mean_public = float(np.mean(times[name]) / np.mean(times[peer_name]))
     path_ratio, path_low, path_high, per_pose = path_pieces(robot, ets, qs, poses, points, rotations, tol)
-    return rows(f"Warm start along a path (Panda, full pose, 1e-6 m / rad), hybrid, {runs} poses", times,
-                peer_name) + [
-        verdict("public x0=prev / ik_LM(q0=prev), median", ratio, 1.5, f"{ratio:.2f}x (blocks {low:.2f}-{high:.2f}x)"),
+    return rows(f"Warm start along a path (Panda, full pose as views of T, 1e-6 m / rad), hybrid, {runs} poses",
+                times, peer_name) + [
+        verdict("`ik.solve(x0=prev)` / ik_LM(q0=prev), mean", mean_ik, 1.0, f"{mean_ik:.2f}x"),
+        verdict("`beekin.solve(x0=prev)` / ik_LM(q0=prev), mean", mean_public, 1.0, f"{mean_public:.2f}x"),
         verdict("`solve_path` per pose / ik_LM(q0=prev) per pose", path_ratio, 1.0,
                 f"{path_ratio:.2f}x, {1e6 * per_pose:.1f} us a pose (pieces {path_low:.2f}-{path_high:.2f}x)"), ""]
 
@@ -301,18 +352,18 @@ def main() -> None:
     parser.add_argument("--runs", type=int, default=2000, help="targets for the fast protocols")
     parser.add_argument("--slow-runs", type=int, default=30, help="targets per stochastic solver")
     parser.add_argument("--seed", type=int, default=2024)
-    parser.add_argument("--only", choices=("paper", "warm", "limit", "solvers", "path", "cli"), nargs="*")
+    parser.add_argument("--only", choices=("paper", "options", "warm", "limit", "solvers", "path", "cli"), nargs="*")
     parser.add_argument("--blocks", type=int, default=5, help="blocks whose medians give the spread")
     parser.add_argument("--cli-rows", type=int, default=100_000, help="rows of the solve-batch CSV (with --only cli)")
     parser.add_argument("--markdown", type=Path, help="also write the tables into this file's api-overhead region")
     args = parser.parse_args()
     global BLOCKS
     BLOCKS = args.blocks
-    chosen = args.only or ("paper", "warm", "limit", "path", "solvers")
+    chosen = args.only or ("paper", "options", "warm", "limit", "path", "solvers")
     lines = []
     for name in chosen:
         runs = {"solvers": args.slow_runs, "cli": args.cli_rows}.get(name, args.runs)
-        part = {"paper": paper, "warm": warm, "limit": time_limit, "solvers": solvers, "path": path_string,
+        part = {"paper": paper, "options": options, "warm": warm, "limit": time_limit, "solvers": solvers, "path": path_string,
                 "cli": cli_batch}[name](
             runs, args.seed)
         print("\n".join(part), flush=True)

@@ -129,15 +129,15 @@ def calls(count: int = 300) -> None:
     for name in ("ur5", "sp5-arm", "sp6-arm"):
         robot = robot_by_name(name)
         poses = beekin.fk_batch(robot, robot.lower + rng.random((count, 6)) * (robot.upper - robot.lower))
-        print(f"analytic {name} {median_us(lambda T: beekin.solve(robot, T, solver='analytic'), poses):.2f} us")
+        print(f"analytic {name} {median_us(lambda T, robot=robot: beekin.solve(robot, T, solver='analytic'), poses):.2f} us")
         if name == "ur5":
-            every = median_us(lambda T: beekin.solve_all(robot, T, solver="analytic"), poses)
+            every = median_us(lambda T, robot=robot: beekin.solve_all(robot, T, solver="analytic"), poses)
             print(f"analytic-all ur5 {every:.2f} us")
     mimic = beekin.load_robot("tests/data/mimic_arm.urdf:base:tip")
     qs = mimic.lower + rng.random((count // 3, mimic.dof)) * (mimic.upper - mimic.lower)
     points = beekin.fk_batch(mimic, qs)[:, :3, 3]
     for solver in ("mabc", "hybrid"):
-        print(f"mimic {solver} {median_us(lambda p: beekin.solve(mimic, p, solver=solver, seed=1), points):.2f} us")
+        print(f"mimic {solver} {median_us(lambda p, solver=solver: beekin.solve(mimic, p, solver=solver, seed=1), points):.2f} us")
 
 
 def asm() -> None:

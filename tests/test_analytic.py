@@ -3,7 +3,7 @@ import pytest
 
 import beekin
 from beekin.exceptions import InvalidInputError, RobotModelError
-from beekin.multi import solve_all
+from beekin import solve_all
 from beekin.problem import IKProblem
 from beekin.solvers import get_solver
 from beekin.solvers.analytic import puma_solutions

@@ -10,7 +10,7 @@ import beekin
 from beekin.cli import main
 from beekin.exceptions import InvalidInputError
 from beekin.kinematics.decompose import branch_distance, decompose
-from beekin.multi import solve_all, solve_all_batch
+from beekin import solve_all, solve_all_batch
 
 from test_analytic import _eaik_branches, _same_sets, _unique
 

@@ -109,7 +109,7 @@ def test_cli_scheduler_nothing_listening_exit_2(tmp_path, capsys):
 def test_cli_on_a_cluster_connects_once_per_run_and_equals_a_local_run(tmp_path, capsys, monkeypatch, puma):
     distributed = pytest.importorskip("distributed")
     import beekin.batch
-    from beekin.cli import batch_commands, main
+    from beekin.cli import main
 
     targets = tmp_path / "t.csv"
     rows = _targets(puma, 7, seed=4)
@@ -118,11 +118,8 @@ def test_cli_on_a_cluster_connects_once_per_run_and_equals_a_local_run(tmp_path,
                  "--chunk-rows", "2", "--seed", "3"]) == 0
     opened = []
     with distributed.LocalCluster(n_workers=1, threads_per_worker=1, processes=False, dashboard_address=None) as cluster:
-        def refuse(*args, **kwargs):  # a connection per chunk would come through here
-            raise AssertionError("solve_batch connected on its own")
-
-        monkeypatch.setattr(beekin.batch, "connect_scheduler", refuse)
-        monkeypatch.setattr(batch_commands, "connect_scheduler",
+        # every connection (the command's, and any solve_batch would make per chunk) comes through here
+        monkeypatch.setattr(beekin.batch, "connect_scheduler",
                             lambda address, **kw: (opened.append(address), distributed.Client(address))[1])
         assert main(["solve-batch", "puma560", "--targets", str(targets), "--out", str(tmp_path / "remote.csv"),
                      "--chunk-rows", "2", "--seed", "3", "--scheduler", cluster.scheduler_address]) == 0

@@ -2,7 +2,7 @@ import numpy as np
 import pytest
 
 import beekin
-from beekin.exceptions import BeekinError, InvalidInputError, InvalidParameterError
+from beekin.exceptions import InvalidInputError, InvalidParameterError
 from beekin.problem import IKProblem
 from beekin.robot.transforms import trans
 from beekin.solvers import get_solver

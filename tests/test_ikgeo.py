@@ -80,7 +80,7 @@ def test_sp5_lists_every_solution_an_independent_search_finds():
         th = rng.uniform(-np.pi, np.pi, 3)
         p0 = rot(k2, th[1]) @ (p2 + rot(k3, th[2]) @ p3) - rot(k1, th[0]) @ p1
         sols, _ = _sp5_solutions(p0, p1, p2, p3, k1, k2, k3)
-        ref = _multistart(lambda x: _sp5_residual(x, p0, p1, p2, p3, k1, k2, k3), 3, rng)
+        ref = _multistart(lambda x, a=(p0, p1, p2, p3, k1, k2, k3): _sp5_residual(x, *a), 3, rng)
         assert len(ref) >= 1 and len(sols) == len(ref)
         assert all(_contains(sols, r, 1e-6) for r in ref)
 
@@ -139,7 +139,7 @@ def test_sp6_finds_the_known_angles_and_every_solution():
         for s in sols:
             assert np.abs(_sp6_residual(s, H, K, P, d1, d2)).max() <= 1e-10
         if i < 8:
-            ref = _multistart(lambda x: _sp6_residual(x, H, K, P, d1, d2), 2, rng)
+            ref = _multistart(lambda x, a=(H, K, P, d1, d2): _sp6_residual(x, *a), 2, rng)
             assert len(sols) == len(ref) and all(_contains(sols, r, 1e-6) for r in ref)
 
 

@@ -55,7 +55,6 @@ def test_iiwa_sweep_of_joint_3_is_closed_form_and_continuous():
     sols = beekin.solve_all(robot, T[:3, 3], orientation=T[:3, :3], free_joint=2, samples=120)
     assert sols.sweep.method.startswith("closed form")
     step, near, longest = _check_sweep(robot, q, T, sols, 2, 120)
-    spacing = sols.sweep.values[1] - sols.sweep.values[0]
     assert step <= 0.25  # ~ 5 sample spacings: no branch jumps
     assert near <= 0.05
     assert longest >= 40

@@ -2,7 +2,6 @@
 writer per study database, foreign/damaged/read-only databases refused, bounded parsing, names
 printed literally, budgets never exceeded. Each runs the real command (beekin.cli.main) or API."""
 
-import json
 import os
 import sqlite3
 import subprocess
@@ -15,7 +14,7 @@ import beekin
 from beekin.cli import main
 from beekin.exceptions import BeekinError, InvalidInputError, RobotModelError
 from beekin.experiments.grid import Grid, load_grid
-from beekin.experiments.study_store import StudyStore, read_study
+from beekin.experiments.study_store import StudyStore
 from beekin.robot.dh_file import load_dh_file
 
 ARM = """name = "NAME"

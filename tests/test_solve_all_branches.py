@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 import beekin
-from beekin.multi import solve_all
+from beekin import solve_all
 from beekin.solvers.analytic import closed_form_solutions
 
 

@@ -8,7 +8,7 @@ import pandas as pd
 
 import beekin
 from beekin.cli import main
-from beekin.multi import solve_all
+from beekin import solve_all
 from scipy.spatial.transform import Rotation
 
 

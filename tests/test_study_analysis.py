@@ -8,7 +8,7 @@ import pytest
 
 from beekin.cli import main
 from beekin.exceptions import InvalidInputError
-from beekin.experiments.analysis import ERROR_FLOOR, analyse_study, choose, write_outputs
+from beekin.experiments.analysis import ERROR_FLOOR, analyse_study, choose
 from beekin.experiments.study import Grid
 from beekin.experiments.study_store import StudyStore
 

@@ -22,7 +22,7 @@ pytest.importorskip("viser")
 
 import beekin  # noqa: E402
 from beekin.exceptions import InvalidInputError  # noqa: E402
-from beekin.viewer import ARM_COLOUR, Viewer  # noqa: E402
+from beekin.viewer import Viewer  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
 ROBOT = "puma560"

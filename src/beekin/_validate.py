@@ -97,10 +97,12 @@ def _float_array(value, what: str) -> np.ndarray:
     """value as a float64 array (no copy when it is one), refusing what is not real numbers with
     one InvalidInputError: strings, ragged lists, objects, complex numbers (their imaginary part
     would be dropped) and masked arrays with a masked entry (the mask would be ignored)."""
-    if isinstance(value, (str, bytes)):
-        raise InvalidInputError(f"{what} must be numbers; got {value!r}")
-    if isinstance(value, np.ma.MaskedArray) and np.ma.is_masked(value):
-        raise InvalidInputError(f"{what} has masked entries; give plain numbers")
+    if isinstance(value, _NOT_NUMBERS):
+        if isinstance(value, _MASKED):
+            if np.ma.is_masked(value):
+                raise InvalidInputError(f"{what} has masked entries; give plain numbers")
+        else:
+            raise InvalidInputError(f"{what} must be numbers; got {value!r}")
     try:
         arr = np.asarray(value)
     except (TypeError, ValueError, OverflowError):
@@ -109,7 +111,12 @@ def _float_array(value, what: str) -> np.ndarray:
         if arr is not None and arr.dtype.kind == "c":
             raise InvalidInputError(f"{what} must be real numbers; got complex values {_shown(value)}")
         raise InvalidInputError(f"{what} must be numbers; got {_shown(value)}")
-    return arr if arr.dtype == np.float64 else arr.astype(np.float64)
+    return arr if arr.dtype is _FLOAT64 or arr.dtype == _FLOAT64 else arr.astype(np.float64)
+
+
+_MASKED = np.ma.MaskedArray
+_NOT_NUMBERS = (str, bytes, _MASKED)
+_FLOAT64 = np.dtype(np.float64)
 
 
 def _shown(value) -> str:
@@ -379,6 +386,8 @@ _AMBIGUOUS = ("is 3 numbers, which could be roll-pitch-yaw or a rotation vector:
 
 
 def _one_orientation(orientation, rpy, rotvec, quat_order: str, what: str) -> np.ndarray | None:
+    if orientation is None and rpy is None and rotvec is None:
+        return None
     given = [k for k, v in (("orientation", orientation), ("rpy", rpy), ("rotvec", rotvec)) if v is not None]
     if len(given) > 1:
         raise InvalidInputError(f"give one orientation, not {' and '.join(given)}")

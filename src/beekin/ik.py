@@ -22,7 +22,7 @@ from types import MappingProxyType
 
 import numpy as np
 
-from . import _seeding, _validate, targets
+from . import _validate, targets
 from .exceptions import InvalidInputError
 from .kinematics.fk import fk as _fk
 from .problem import IKProblem
@@ -161,8 +161,6 @@ class IK:
                                                 quat_order=quat_order)
         if x0 is not None:
             x0 = self.start(x0)
-        if seed is not None:
-            _seeding.check_seed(seed)
         return self._solver.solve_target(self.prepared(rotation is not None), position, rotation, x0, seed)
 
     def solve_all(self, target=None, orientation=None, *, pose=None, rpy=None, rotvec=None,

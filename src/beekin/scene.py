@@ -227,7 +227,7 @@ def load_scene(path) -> Scene:
     if not isinstance(obstacles, list):
         raise InvalidInputError(f"{path}: 'obstacle' must be a list of tables ([[obstacle]])")
     for i, ob in enumerate(obstacles):
-        def where(key):
+        def where(key, i=i):
             line = _key_line(text, i, key, toml)
             return f"{path}, line {line}" if line else f"{path}"
         if not isinstance(ob, dict):

@@ -34,7 +34,7 @@ def _point(arr: np.ndarray, what: str) -> np.ndarray:
         x, y, z = arr.tolist()
         limit = _validate.MAX_POSITION
         if -limit <= x <= limit and -limit <= y <= limit and -limit <= z <= limit:  # (NaN fails)
-            return np.array((x, y, z))
+            return np.array(arr)  # a contiguous copy (of a view, too)
     return _validate.as_position(arr, what)
 
 
@@ -50,6 +50,8 @@ def _matrix(arr: np.ndarray, what: str) -> np.ndarray:
 
 def _orientation(orientation, rpy, rotvec, quat_order) -> np.ndarray | None:
     """The rotation (3, 3) of one target's orientation argument(s), or None."""
+    if orientation is None and rpy is None and rotvec is None:
+        return None
     if _is_rotation_object(orientation):
         if orientation.single is False:
             raise InvalidInputError("orientation is a stack of Rotations; one target takes one")

@@ -508,7 +508,7 @@ def write_csv(handle, frame: pd.DataFrame, *, header: bool) -> None:
     import pyarrow.csv as pa_csv
 
     frame = frame.copy(deep=False)
-    for name in frame.columns[frame.dtypes == bool]:
+    for name in frame.columns[frame.dtypes == np.dtype(bool)]:
         frame[name] = np.where(frame[name].to_numpy(), "True", "False")
     table = _arrow_table(frame)
     for i, field in enumerate(table.schema):

@@ -41,11 +41,11 @@ def load_robot(name: "str | Robot | os.PathLike", *, xacro_args: Mapping[str, ob
     ``model://NAME/...`` files in, after the robot file's own folder tree and the ROS (and, for
     ``model://``, Gazebo) search paths; see ``beekin.robot.uris``.
     """
+    if isinstance(name, Robot):
+        return name
     from .uris import package_dirs_option
 
     package_dirs = package_dirs_option(package_dirs)
-    if isinstance(name, Robot):
-        return name
     if isinstance(name, os.PathLike):
         name = os.fspath(name)
     if not isinstance(name, str):

@@ -24,6 +24,7 @@ from .._kernels.analytic_batch import (COL_FUN, COL_POS, COL_ROT, N, ROW_WIDTH, 
                                        gather_branches, pack_geometry, solve_many, solve_pose)
 from .._kernels.record import ENDED_BUDGET
 from .._validate import MAX_POSITION
+from .._seeding import check_seed
 from ..exceptions import InvalidInputError
 from ..kinematics.decompose import decompose, invert_pose, turn_copies, turn_joints
 from ..problem import robot_data
@@ -394,6 +395,7 @@ class Analytic(Solver):
         return (problem, closed_form_geometry(problem), self._result_base(problem))
 
     def solve_target(self, prepared, position, rotation, x0, seed):
+        check_seed(seed)  # (the closed form's answer does not depend on it)
         if type(prepared) is not tuple:
             return super().solve_target(prepared, position, rotation, x0, seed)
         problem, geom, base = prepared
