@@ -126,7 +126,7 @@ def test_cli_solve_batch_all_with_an_unreachable_row(tmp_path):
     assert rc == 1  # a row was not reached
     out = pd.read_csv(tmp_path / "o.csv")
     for i in range(4):
-        ref = solve_all(robot, frame.loc[i, ["x", "y", "z"]].to_numpy(float), orientation=quats[i], solver="analytic")
+        ref = solve_all(robot, frame.loc[i, ["x", "y", "z"]].to_numpy(float), orientation=quats[i], quat_order="wxyz", solver="analytic")
         mine = out[out["row"] == i]
         assert len(mine) == len(ref)
         np.testing.assert_allclose(mine[list(robot.joint_names)].to_numpy(), [r.q for r in ref], atol=1e-9)

@@ -44,7 +44,7 @@ def test_full_pose_batch_with_quaternions(puma):
     qs = random_configurations(puma, 3, seed=2)
     poses = beekin.fk_batch(puma, qs)
     quats = np.array([matrix_to_quat(r) for r in poses[:, :3, :3]])
-    batch = beekin.solve_batch(puma, poses[:, :3, 3], quats, solver="mabc", seed=0, mcn=10)
+    batch = beekin.solve_batch(puma, poses[:, :3, 3], quats, quat_order="wxyz", solver="mabc", seed=0, mcn=10)
     assert batch.orientation_error is not None and batch.orientation_error.shape == (3,)
     reached = beekin.fk_batch(puma, batch.q)  # the reported errors are the FK errors of the answers
     expected = [geodesic_angle(reached[i, :3, :3], poses[i, :3, :3]) for i in range(3)]
@@ -62,7 +62,7 @@ def test_full_pose_batch_with_quaternions(puma):
 ])
 def test_bad_batches_raise(puma, positions, orientations, match):
     with pytest.raises(beekin.InvalidInputError, match=match):
-        beekin.solve_batch(puma, positions, orientations, solver="mabc")
+        beekin.solve_batch(puma, positions, orientations, quat_order="wxyz", solver="mabc")
 
 
 # ------------------------------------------------------------------ compiled batch (hybrid)

@@ -23,7 +23,8 @@ def test_solve_full_pose_json(capsys, flag):
     pose, position = _target("panda", [0.1, -0.3, 0.2, -2.0, 0.1, 1.8, 0.5])
     values = {"--quat": matrix_to_quat(pose[:3, :3]), "--rpy": matrix_to_rpy(pose[:3, :3]),
               "--matrix": pose[:3, :3].ravel()}[flag]
-    argv = ["solve", "panda", "--position", *position, flag, *(repr(float(v)) for v in values), "--rot-tol", "0.01",
+    order = ["--quat-order", "wxyz"] if flag == "--quat" else []
+    argv = ["solve", "panda", "--position", *position, flag, *(repr(float(v)) for v in values), *order, "--rot-tol", "0.01",
             "--seed", "2", "--solver", "mabc", "--param", "mcn=40", "--json"]
     assert main(argv) in (0, 1)  # 1 when the budget misses the tolerance
     out = json.loads(capsys.readouterr().out)
@@ -74,11 +75,11 @@ def test_plot_writes_a_png(capsys, tmp_path):
 
 
 @pytest.mark.parametrize("args, needle", [
-    (["solve", "panda", "--position", "0.3", "0", "0.5", "--quat", "1", "1", "0", "0"], "norm 1.41421"),
+    (["solve", "panda", "--position", "0.3", "0", "0.5", "--quat", "1", "1", "0", "0", "--quat-order", "wxyz"], "norm 1.41421"),
     (["solve", "panda", "--position", "0.3", "0", "0.5", "--matrix", "1", "0", "0", "0", "1", "0", "0", "0", "2"],
      "not a rotation matrix"),
     (["solve", "panda", "--position", "0.3", "0", "0.5", "--rpy", "0", "nan", "0"], "not a finite number"),
-    (["solve", "panda", "--position", "0.3", "0", "0.5", "--rpy", "0", "0", "0", "--quat", "1", "0", "0", "0"],
+    (["solve", "panda", "--position", "0.3", "0", "0.5", "--rpy", "0", "0", "0", "--quat", "1", "0", "0", "0", "--quat-order", "wxyz"],
      "not allowed with argument"),
     (["solve", "panda", "--position", "0.3", "0", "0.5", "--rot-tol", "-1"], "rot_tol must be a finite number >= 0"),
     (["robots", "--show", "pandaa"], "unknown robot 'pandaa'"),

@@ -100,7 +100,7 @@ def test_robot_files_with_bad_content_exit_2_with_one_line(tmp_path, capsys):
     _one_line_exit_2(capsys, ["solve", f"{DATA / 'mimic_arm.urdf'}:base:finger", *target],
                      "joint 'finger_joint' mimics joint 'j6', which is not a moving joint of the chain")
     _one_line_exit_2(capsys, ["solve", str(XACRO), *target], "xacro argument 'upper_length' is required")
-    _one_line_exit_2(capsys, ["solve", "puma560", *target, "--quat", "0", "0", "0", "0"], "has norm 0")
+    _one_line_exit_2(capsys, ["solve", "puma560", *target, "--quat", "0", "0", "0", "0", "--quat-order", "wxyz"], "has norm 0")
     if pytest.importorskip("mujoco"):
         path = tmp_path / "m.xml"
         path.write_text(MJCF_FREE)

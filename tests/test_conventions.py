@@ -35,8 +35,10 @@ def test_xyzw_and_wxyz_give_the_same_rotation_and_the_wrong_order_is_not_it():
     _, b = _validate.as_target([0.1, 0.2, 0.3], wxyz, quat_order="wxyz")
     np.testing.assert_allclose(a, ROT.as_matrix(), atol=1e-15)
     np.testing.assert_allclose(b, ROT.as_matrix(), atol=1e-15)
-    _, misread = _validate.as_target([0.1, 0.2, 0.3], xyzw)  # read as w, x, y, z: another rotation
+    _, misread = _validate.as_target([0.1, 0.2, 0.3], xyzw, quat_order="wxyz")  # the wrong order: another rotation
     assert np.abs(misread - ROT.as_matrix()).max() > 0.1
+    with pytest.raises(InvalidInputError, match="order must be stated"):  # no order: never guessed
+        _validate.as_target([0.1, 0.2, 0.3], xyzw)
     # stacked: the same with the order named
     _, stacked = _validate.as_targets(np.zeros((2, 3)), np.stack([xyzw, xyzw]), quat_order="xyzw")
     np.testing.assert_allclose(stacked[1], ROT.as_matrix(), atol=1e-15)
@@ -63,7 +65,7 @@ def test_pose_rpy_and_rotvec_targets_solve_to_the_pose():
 
 
 @pytest.mark.parametrize("kwargs, words", [
-    ({"orientation": [0.0, 0.0, 0.0, 0.0]}, "norm 0"),
+    ({"orientation": [0.0, 0.0, 0.0, 0.0], "quat_order": "wxyz"}, "norm 0"),
     ({"orientation": [0.1, 0.2, 0.3]}, "rpy="),
     ({"orientation": [1.0, 0, 0, 0], "quat_order": "zyxw"}, "quat_order"),
     ({"rpy": [0, 0, 0], "rotvec": [0, 0, 0]}, "not rpy and rotvec"),
@@ -143,8 +145,9 @@ def test_fk_prints_what_solve_takes_back(capsys):
     assert code == 0 and json.loads(out)["success"]
     assert list(json.loads(out)["joints"]) == ["shoulder", "elbow", "wrist"]
     # the full pose back through --quat-xyzw and --quat: the same orientation either way
-    for flag, values in (("--quat-xyzw", pose["quaternion_xyzw"]), ("--quat", pose["quaternion_wxyz"])):
-        code, out, _ = _run(["solve", "puma560", "--position", 0.4, 0.1, 0.3, flag, *values, "--json",
+    for flags in (["--quat-xyzw", *pose["quaternion_xyzw"]], ["--quat", *pose["quaternion_wxyz"], "--quat-order", "wxyz"],
+                  ["--quat", *pose["quaternion_xyzw"], "--quat-order", "xyzw"]):
+        code, out, _ = _run(["solve", "puma560", "--position", 0.4, 0.1, 0.3, *flags, "--json",
                              "--param", "time_limit=0.05", "--param", "max_starts=2"], capsys)
         assert code in (0, 1)
 
@@ -155,7 +158,7 @@ def test_exit_codes_of_every_command(capsys, tmp_path):
     assert _run(["solve", "puma560", *reach], capsys)[0] == 0
     assert _run(["solve", "puma560", *far, "--param", "max_starts=3"], capsys)[0] == 1
     assert _run(["solve", "puma560", *far, "--all", "--param", "max_starts=3"], capsys)[0] == 1
-    code, _, err = _run(["solve", "puma560", *reach, "--quat", 0, 0, 0, 0], capsys)
+    code, _, err = _run(["solve", "puma560", *reach, "--quat", 0, 0, 0, 0, "--quat-order", "wxyz"], capsys)
     assert code == 2 and "norm 0" in err and "Traceback" not in err
     assert _run(["solve", "puma560", *reach, "--q0", 1, 2], capsys)[0] == 2
     assert _run(["fk", "puma560", 0, 0, 0, 0, 0, 0], capsys)[0] == 0

@@ -22,6 +22,8 @@ FORMS = ["matrix", "quaternion", "rpy"]
 def _kind(rotation, form):
     """The keyword that names the form: rpy= for three angles, orientation= otherwise."""
     value = _orientation(rotation, form)
+    if form == "quaternion":  # matrix_to_quat writes (w, x, y, z)
+        return {"orientation": value, "quat_order": "wxyz"}
     return {"rpy": value} if form == "rpy" else {"orientation": value}
 
 
@@ -122,7 +124,7 @@ def test_continuous_joints_wrap():
 ])
 def test_bad_orientation_targets_raise(orientation, match):
     with pytest.raises(InvalidInputError, match=match):
-        beekin.solve("puma560", [0.4, 0.1, 0.3], orientation=orientation)
+        beekin.solve("puma560", [0.4, 0.1, 0.3], orientation=orientation, quat_order="wxyz")
 
 
 @pytest.mark.parametrize("name", ROBOTS)

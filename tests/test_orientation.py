@@ -61,14 +61,16 @@ def test_rotation_z_onto_maps_z_onto_the_axis():
 
 def test_as_orientation_forms():
     s = np.sqrt(0.5)
-    for value, form in ((RZ90, None), ([s, 0, 0, s], None), ([0, 0, np.pi / 2], "rpy"), ([0, 0, np.pi / 2], "rotvec"), (RZ90.ravel(), "matrix")):
+    for value, form in ((RZ90, None), ([s, 0, 0, s], "quaternion"), ([0, 0, np.pi / 2], "rpy"), ([0, 0, np.pi / 2], "rotvec"), (RZ90.ravel(), "matrix")):
         np.testing.assert_allclose(as_orientation(value, form), RZ90, atol=1e-15)
     assert as_orientation(None) is None
-    np.testing.assert_allclose(as_orientation([1.0000001, 0, 0, 0]), np.eye(3), atol=1e-15)  # normalised
+    np.testing.assert_allclose(as_orientation([1.0000001, 0, 0, 0], "quaternion"), np.eye(3), atol=1e-15)  # normalised
+    with pytest.raises(InvalidInputError, match="order must be stated"):  # four numbers alone: no order guessed
+        as_orientation([s, 0, 0, s])
 
 
 @pytest.mark.parametrize("value, form, match", [
-    ([1, 1, 0, 0], None, r"norm 1.41421; a unit quaternion \(w, x, y, z\) needs norm 1"),
+    ([1, 1, 0, 0], "quaternion", r"norm 1.41421; a unit quaternion \(w, x, y, z\) needs norm 1"),
     ([0, 0, 0, 0], "quaternion", r"has norm 0"),
     (np.diag([1.0, 1, 2]), None, r"is not a rotation matrix: max \|R R\^T - I\| = 3"),
     (np.diag([1.0, 1, -1]), None, r"det R = -1"),

@@ -131,7 +131,7 @@ def test_cli_free_joint(capsys):
     robot = beekin.load_robot("iiwa14")
     q, T = _pose(robot, 4)
     quat = Rotation.from_matrix(T[:3, :3]).as_quat(scalar_first=True)
-    args = ["solve", "iiwa14", "--position", *map(str, T[:3, 3]), "--quat", *map(str, quat)]
+    args = ["solve", "iiwa14", "--position", *map(str, T[:3, 3]), "--quat", *map(str, quat), "--quat-order", "wxyz"]
     assert main(args + ["--free-joint", "2", "--samples", "10", "--json"]) == 0
     captured = capsys.readouterr()
     out = json.loads(captured.out)

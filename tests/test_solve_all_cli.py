@@ -21,7 +21,7 @@ def _pose(robot, seed):
 def test_solve_all_json_counts_copies(capsys):
     T = _pose(beekin.load_robot("ur5"), 2)
     quat = Rotation.from_matrix(T[:3, :3]).as_quat(scalar_first=True)
-    rc = main(["solve", "ur5", "--position", *map(str, T[:3, 3]), "--quat", *map(str, quat), "--solver", "analytic",
+    rc = main(["solve", "ur5", "--position", *map(str, T[:3, 3]), "--quat", *map(str, quat), "--quat-order", "wxyz", "--solver", "analytic",
                "--all", "--json", "--tol", "1e-9", "--rot-tol", "1e-9"])
     assert rc == 0
     out = json.loads(capsys.readouterr().out)
@@ -31,7 +31,7 @@ def test_solve_all_json_counts_copies(capsys):
 def test_solve_all_reports_a_reached_limit(capsys):
     T = _pose(beekin.load_robot("puma560"), 12)
     quat = Rotation.from_matrix(T[:3, :3]).as_quat(scalar_first=True)
-    rc = main(["solve", "puma560", "--position", *map(str, T[:3, 3]), "--quat", *map(str, quat), "--solver",
+    rc = main(["solve", "puma560", "--position", *map(str, T[:3, 3]), "--quat", *map(str, quat), "--quat-order", "wxyz", "--solver",
                "analytic", "--all", "--max-solutions", "1"])
     assert rc == 0
     assert "max_solutions=1 reached" in capsys.readouterr().err
@@ -49,7 +49,7 @@ def test_solve_batch_all_equals_solve_all_per_row(tmp_path):
     assert rc == 0
     out = pd.read_csv(tmp_path / "o.csv")
     for i, T in enumerate(poses):
-        ref = solve_all(robot, frame.loc[i, ["x", "y", "z"]].to_numpy(float), orientation=quats[i], solver="analytic")
+        ref = solve_all(robot, frame.loc[i, ["x", "y", "z"]].to_numpy(float), orientation=quats[i], quat_order="wxyz", solver="analytic")
         mine = out[out["row"] == i]
         assert len(mine) == len(ref)
         np.testing.assert_allclose(mine[list(beekin.load_robot("puma560").joint_names)].to_numpy(), [r.q for r in ref], atol=1e-9)

@@ -90,7 +90,7 @@ def test_solve_batch_in_chunks_writes_the_one_call_table(tmp_path, capsys, puma,
                        atol=1e-12)
     # the same answers as solve_batch on the valid rows in one call
     whole = read_targets(path)
-    direct = beekin.solve_batch(puma, whole.positions, whole.quaternions, seed=3)
+    direct = beekin.solve_batch(puma, whole.positions, whole.quaternions, quat_order="wxyz", seed=3)
     assert np.allclose(q, direct.q, rtol=0, atol=1e-15)
 
 

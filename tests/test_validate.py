@@ -123,7 +123,7 @@ def _check_reaches(puma, qs, position, rotation):
 
 def test_every_entry_point_accepts_and_normalises_a_rounded_quaternion(puma, rounded_pose):
     position, quat, rotation = rounded_pose
-    kwargs = dict(solver="analytic", tol=1e-9, rot_tol=1e-9, seed=0)
+    kwargs = dict(solver="analytic", tol=1e-9, rot_tol=1e-9, seed=0, quat_order="wxyz")
     single = beekin.solve(puma, position, orientation=quat, **kwargs)
     assert single.success
     _check_reaches(puma, single.q, position, rotation)
@@ -142,20 +142,21 @@ def test_every_entry_point_refuses_a_quaternion_beyond_1e_3(puma, rounded_pose):
     position, quat, _ = rounded_pose
     bad = quat / np.linalg.norm(quat) * 1.01
     match = "has norm 1.01.*unit quaternion"
+    kwargs = dict(solver="analytic", quat_order="wxyz")
     with pytest.raises(beekin.InvalidInputError, match=match):
-        beekin.solve(puma, position, orientation=bad, solver="analytic")
+        beekin.solve(puma, position, orientation=bad, **kwargs)
     with pytest.raises(beekin.InvalidInputError, match="orientations row 1 .*" + match):
-        beekin.solve_batch(puma, [position, position], [quat, bad], solver="analytic")
+        beekin.solve_batch(puma, [position, position], [quat, bad], **kwargs)
     with pytest.raises(beekin.InvalidInputError, match="orientations row 1 .*" + match):
-        beekin.solve_path(puma, [position, position], [quat, bad], solver="analytic")
+        beekin.solve_path(puma, [position, position], [quat, bad], **kwargs)
     with pytest.raises(beekin.InvalidInputError, match=match):
-        beekin.solve_all(puma, position, orientation=bad, solver="analytic")
+        beekin.solve_all(puma, position, orientation=bad, **kwargs)
 
 
 def test_cli_accepts_a_rounded_quaternion_in_solve_and_solve_batch(puma, rounded_pose, tmp_path, capsys):
     position, quat, rotation = rounded_pose
     args = ["--solver", "analytic", "--tol", "1e-9", "--rot-tol", "1e-9", "--json"]
-    assert main(["solve", "puma560", "--position", *map(str, position), "--quat", *map(str, quat), *args]) == 0
+    assert main(["solve", "puma560", "--position", *map(str, position), "--quat", *map(str, quat), "--quat-order", "wxyz", *args]) == 0
     _check_reaches(puma, json.loads(capsys.readouterr().out)["q"], position, rotation)
     src, out = tmp_path / "t.csv", tmp_path / "r.csv"
     src.write_text("x,y,z,qw,qx,qy,qz\n" + ",".join(repr(float(v)) for v in [*position, *quat]) + "\n"
@@ -171,7 +172,7 @@ def test_cli_accepts_a_rounded_quaternion_in_solve_and_solve_batch(puma, rounded
 
 
 def test_cli_refuses_a_quaternion_beyond_1e_3_in_solve(capsys):
-    code = main(["solve", "puma560", "--position", "0.4", "0.1", "0.2", "--quat", "1.01", "0", "0", "0"])
+    code = main(["solve", "puma560", "--position", "0.4", "0.1", "0.2", "--quat", "1.01", "0", "0", "0", "--quat-order", "wxyz"])
     err = capsys.readouterr().err
     assert code == 2 and "has norm 1.01" in err and "Traceback" not in err
 
@@ -307,3 +308,36 @@ def test_csv_row_with_more_fields_than_the_header_is_refused(tmp_path):
         path.write_text(text)
         with pytest.raises(beekin.InvalidInputError, match=f"row {row} has {fields} fields but the header has 3"):
             read_targets(path)
+
+
+def test_a_quaternion_of_unstated_order_is_refused_everywhere(puma, tmp_path, capsys):
+    """ROS and scipy write (x, y, z, w); MuJoCo and the Robotics Toolbox (w, x, y, z): a bare 4-vector
+    is never read in a guessed order, on any entry point; stated, both orders reach the same pose."""
+    from scipy.spatial.transform import Rotation
+
+    T = beekin.fk(puma, np.array([0.3, -0.5, 0.8, 0.2, 0.4, 0.1]))
+    p = T[:3, 3]
+    xyzw = Rotation.from_matrix(T[:3, :3]).as_quat()
+    match = "order must be stated.*wxyz.*xyzw"
+    with pytest.raises(beekin.InvalidInputError, match=match):
+        beekin.solve(puma, p, orientation=xyzw)
+    with pytest.raises(beekin.InvalidInputError, match=match):
+        beekin.IK(puma).solve(p, xyzw)
+    with pytest.raises(beekin.InvalidInputError, match=match):
+        beekin.solve_all(puma, p, orientation=xyzw, solver="analytic")
+    with pytest.raises(beekin.InvalidInputError, match=match):
+        beekin.solve_batch(puma, [p, p], [xyzw, xyzw])
+    with pytest.raises(beekin.InvalidInputError, match=match):
+        beekin.solve_path(puma, [p, p], [xyzw, xyzw])
+    assert main(["solve", "puma560", "--position", *map(str, p), "--quat", *map(str, xyzw)]) == 2
+    assert "--quat-order" in capsys.readouterr().err
+    wxyz = xyzw[[3, 0, 1, 2]]
+    a = beekin.solve(puma, p, orientation=xyzw, quat_order="xyzw", solver="analytic", tol=1e-9, rot_tol=1e-9)
+    b = beekin.solve(puma, p, orientation=wxyz, quat_order="wxyz", solver="analytic", tol=1e-9, rot_tol=1e-9)
+    c = beekin.solve(puma, p, orientation=Rotation.from_quat(xyzw), solver="analytic", tol=1e-9, rot_tol=1e-9)
+    assert a.success and b.success and c.success
+    np.testing.assert_allclose(a.q, b.q, atol=1e-9)
+    np.testing.assert_allclose(a.q, c.q, atol=1e-9)
+    assert main(["solve", "puma560", "--position", *map(str, p), "--quat", *map(str, xyzw), "--quat-order", "xyzw",
+                 "--solver", "analytic", "--json"]) == 0
+    np.testing.assert_allclose(json.loads(capsys.readouterr().out)["q"], a.q, atol=1e-9)

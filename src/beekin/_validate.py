@@ -298,7 +298,9 @@ def as_orientation(value, form: str | None = None, what: str = "orientation") ->
     if form is None:
         if arr.shape == (3,):
             raise InvalidInputError(f"{what} {arr.tolist()} {_AMBIGUOUS}")
-        form = {(3, 3): "matrix", (4,): "quaternion"}.get(arr.shape)
+        if arr.shape == (4,):
+            raise InvalidInputError(f"{what} {arr.tolist()}: {QUAT_ORDER_NEEDED}")
+        form = {(3, 3): "matrix"}.get(arr.shape)
         if form is None:
             raise InvalidInputError(
                 f"{what} has shape {arr.shape}; give a (3, 3) rotation matrix, 4 quaternion values "
@@ -329,8 +331,17 @@ def as_orientations(value, count: int, what: str = "orientations") -> np.ndarray
 
 
 # ------------------------------------------------------------------ named orientation kinds, poses
+QUAT_ORDER_NEEDED = ("a quaternion's order must be stated: quat_order='wxyz' (scalar first, as MuJoCo, "
+                     "transforms3d, the Robotics Toolbox and `beekin fk` write it) or quat_order='xyzw' (scalar "
+                     "last, as ROS messages, scipy's Rotation.as_quat() and PyBullet write it); or pass a 3x3 "
+                     "matrix or a scipy Rotation, which need no order")
+
+
 def as_quat_order(order) -> str:
-    """"wxyz" (scalar first, the default) or "xyzw" (scalar last: ROS, scipy) -> the same string."""
+    """"wxyz" (scalar first) or "xyzw" (scalar last: ROS, scipy) -> the same string; None (not
+    stated) is refused naming both conventions: a quaternion is never read in a guessed order."""
+    if order is None:
+        raise InvalidInputError(QUAT_ORDER_NEEDED)
     if not isinstance(order, str) or order.lower() not in QUATERNION_ORDERS:
         raise InvalidInputError(f"quat_order must be 'wxyz' (scalar first) or 'xyzw' (scalar last, as ROS "
                                 f"and scipy); got {order!r}")
@@ -385,7 +396,7 @@ _AMBIGUOUS = ("is 3 numbers, which could be roll-pitch-yaw or a rotation vector:
               "yaw) or rotvec=(rx, ry, rz) [rad] instead")
 
 
-def _one_orientation(orientation, rpy, rotvec, quat_order: str, what: str) -> np.ndarray | None:
+def _one_orientation(orientation, rpy, rotvec, quat_order: str | None, what: str) -> np.ndarray | None:
     if orientation is None and rpy is None and rotvec is None:
         return None
     given = [k for k, v in (("orientation", orientation), ("rpy", rpy), ("rotvec", rotvec)) if v is not None]
@@ -405,6 +416,8 @@ def _one_orientation(orientation, rpy, rotvec, quat_order: str, what: str) -> np
     if arr is not None and arr.shape == (3,):
         raise InvalidInputError(f"{what} {arr.tolist()} {_AMBIGUOUS}")
     if arr is not None and arr.shape == (4,):
+        if quat_order is None:
+            raise InvalidInputError(f"{what} {arr.tolist()}: {QUAT_ORDER_NEEDED}")
         order = as_quat_order(quat_order)
         _finite(arr, f"{what} quaternion", stacked=False)
         norm = float(np.linalg.norm(arr))
@@ -415,7 +428,7 @@ def _one_orientation(orientation, rpy, rotvec, quat_order: str, what: str) -> np
     return as_orientation(orientation, None, what)
 
 
-def as_target(position, orientation=None, *, pose=None, rpy=None, rotvec=None, quat_order: str = "wxyz",
+def as_target(position, orientation=None, *, pose=None, rpy=None, rotvec=None, quat_order: str | None = None,
               what: str = "orientation") -> tuple[np.ndarray, np.ndarray | None]:
     """One target of beekin.solve / solve_all -> (position (3,) [m], rotation (3, 3) or None).
 
@@ -438,7 +451,7 @@ def as_target(position, orientation=None, *, pose=None, rpy=None, rotvec=None, q
 
 
 def as_targets(positions, orientations=None, *, poses=None, rpy=None, rotvec=None,
-               quat_order: str = "wxyz") -> tuple[np.ndarray, np.ndarray | None]:
+               quat_order: str | None = None) -> tuple[np.ndarray, np.ndarray | None]:
     """Stacked targets of solve_batch / solve_path -> (positions (m, 3) [m], rotations (m, 3, 3) or None).
 
     `positions` may be (m, 4, 4) homogeneous transforms (or given as ``poses=``). Otherwise at most one
@@ -482,7 +495,9 @@ def as_targets(positions, orientations=None, *, poses=None, rpy=None, rotvec=Non
         if len(shape) == 2 and shape[1] == 3:
             raise InvalidInputError(f"orientations of shape {tuple(shape)} {_AMBIGUOUS.replace('3 numbers', '3 per row')}")
         if len(shape) == 2 and shape[1] == 4:
+            if quat_order is None:
+                raise InvalidInputError(f"orientations of shape {tuple(shape)} are quaternions: {QUAT_ORDER_NEEDED}")
             orientations = _wxyz(_float_array(orientations, "orientations (m, 4)"), quat_order)
-        else:
+        elif quat_order is not None:
             as_quat_order(quat_order)
     return positions, as_orientations(orientations, m)

@@ -23,7 +23,7 @@ from .path import PathResult
 from .result import IKResult
 
 
-def solve(robot, position=None, *, orientation=None, pose=None, rpy=None, rotvec=None, quat_order: str = "wxyz",
+def solve(robot, position=None, *, orientation=None, pose=None, rpy=None, rotvec=None, quat_order: str | None = None,
           tool=None, solver: str = "hybrid", seed=None, tol: float = 1e-6,
           rot_tol: float = 1e-6, orientation_weight: float = 0.1, position_weight: float = 1.0,
           x0=None, q_ref=None, posture_weight: float = 0.0, limit_margin_weight: float = 0.0,
@@ -37,7 +37,7 @@ def solve(robot, position=None, *, orientation=None, pose=None, rpy=None, rotvec
         position: (3,) target [m] in the world frame, or a (4, 4) homogeneous transform [m] (the
             full pose; the same as ``pose=``), or a (position, orientation) pair.
         orientation: optional target orientation of the tool frame: a (3, 3) rotation matrix, a (4,)
-            unit quaternion in `quat_order` ("wxyz", the default, or "xyzw" as ROS and scipy) or a
+            unit quaternion in `quat_order` (which must be stated: "wxyz" or "xyzw" as ROS and scipy) or a
             scipy Rotation; a quaternion or matrix within 1e-3 of valid is normalised, anything
             further is refused. Three numbers are refused here: name their kind with ``rpy=`` or ``rotvec=``.
         pose: (4, 4) homogeneous transform [m] of the target (instead of position and orientation).
@@ -63,7 +63,7 @@ def solve(robot, position=None, *, orientation=None, pose=None, rpy=None, rotvec
 
 
 def solve_all(robot, position=None, *, orientation=None, pose=None, rpy=None, rotvec=None,
-              quat_order: str = "wxyz", solver: str = "hybrid", max_solutions: int | None = None,
+              quat_order: str | None = None, solver: str = "hybrid", max_solutions: int | None = None,
               tool=None, seed=None, tol: float = 1e-6, rot_tol: float = 1e-6, distinct_tol: float = 1e-3,
               attempts: int | None = None, patience: int | None = None, starts: int | None = None, q_ref=None,
               posture_weight: float = 0.0,
@@ -131,7 +131,7 @@ def solve_all(robot, position=None, *, orientation=None, pose=None, rpy=None, ro
 
 
 def solve_batch(robot, positions=None, orientations=None, *, poses=None, rpy=None, rotvec=None,
-                quat_order: str = "wxyz", solver: str = "hybrid", seed=None,
+                quat_order: str | None = None, solver: str = "hybrid", seed=None,
                 workers: int | None = None, tol: float = 1e-6, rot_tol: float = 1e-6, tool=None,
                 orientation_weight: float = 0.1, position_weight: float = 1.0, q_ref=None,
                 posture_weight: float = 0.0, limit_margin_weight: float = 0.0,
@@ -139,7 +139,7 @@ def solve_batch(robot, positions=None, orientations=None, *, poses=None, rpy=Non
                 chunk_size: int | None = None, scene=None, self_collision: bool = False, geometry=None,
                 x0=None, **params) -> BatchResult:
     """Solve m targets: positions (m, 3) [m], orientations None, (m, 3, 3) or (m, 4) quaternions in
-    `quat_order` ("wxyz" or "xyzw"); or poses (m, 4, 4) [m] (as `positions` or ``poses=``); or
+    `quat_order` ("wxyz" or "xyzw", which must be stated); or poses (m, 4, 4) [m] (as `positions` or ``poses=``); or
     ``rpy=`` (m, 3) roll, pitch, yaw [rad] or ``rotvec=`` (m, 3) rotation vectors [rad] ((m, 3)
     `orientations` are refused: the kind must be named).
 
@@ -178,7 +178,7 @@ def solve_batch(robot, positions=None, orientations=None, *, poses=None, rpy=Non
 
 
 def solve_path(robot, positions=None, orientations=None, *, poses=None, rpy=None, rotvec=None,
-               quat_order: str = "wxyz", q0=None, max_step: float | None = None,
+               quat_order: str | None = None, q0=None, max_step: float | None = None,
                solver: str = "hybrid", seed=0, tol: float = 1e-6, rot_tol: float = 1e-6, tool=None,
                orientation_weight: float = 0.1, position_weight: float = 1.0, q_ref=None,
                posture_weight: float = 0.0, limit_margin_weight: float = 0.0, seed_offset: int = 0,
@@ -211,7 +211,7 @@ _SOLVE_ALL_OPTIONS = ("x0", "max_solutions", "distinct_tol", "attempts", "patien
 
 
 def solve_all_batch(robot, positions=None, orientations=None, *, poses=None, rpy=None, rotvec=None,
-                    quat_order: str = "wxyz", solver: str = "analytic", workers: int | None = None, seed=None,
+                    quat_order: str | None = None, solver: str = "analytic", workers: int | None = None, seed=None,
                     tol: float = 1e-6, rot_tol: float = 1e-6, tool=None, orientation_weight: float = 0.1,
                     position_weight: float = 1.0, **options) -> SolutionTable:
     """beekin.solve_all for each of m targets, in one SolutionTable (long format).

@@ -70,7 +70,7 @@ class BatchResult:
 
 
 def run_batch(ik, positions=None, orientations=None, *, poses=None, rpy=None, rotvec=None,
-              quat_order: str = "wxyz", seed=None, workers: int | None = None,
+              quat_order: str | None = None, seed=None, workers: int | None = None,
               progress: Callable[[int], None] | None = None, seed_offset: int = 0, scheduler=None,
               chunk_size: int | None = None, x0=None) -> BatchResult:
     """beekin.IK.solve_batch: m targets with the IK's robot, solver and options (see

@@ -119,7 +119,7 @@ class IK:
         return prepared
 
     def problem(self, target=None, orientation=None, *, pose=None, rpy=None, rotvec=None,
-                quat_order: str = "wxyz") -> IKProblem:
+                quat_order: str | None = None) -> IKProblem:
         """The IKProblem of one target with this IK's options (target forms as `solve`)."""
         position, rotation = targets.one_target(target, orientation, pose=pose, rpy=rpy, rotvec=rotvec,
                                                 quat_order=quat_order)
@@ -143,7 +143,7 @@ class IK:
         return x0
 
     # ---------------------------------------------------------------------------- calls
-    def solve(self, target=None, orientation=None, *, pose=None, rpy=None, rotvec=None, quat_order: str = "wxyz",
+    def solve(self, target=None, orientation=None, *, pose=None, rpy=None, rotvec=None, quat_order: str | None = None,
               x0=None, seed=None):
         """Solve one target -> beekin.IKResult.
 
@@ -164,7 +164,7 @@ class IK:
         return self._solver.solve_target(self.prepared(rotation is not None), position, rotation, x0, seed)
 
     def solve_all(self, target=None, orientation=None, *, pose=None, rpy=None, rotvec=None,
-                  quat_order: str = "wxyz", x0=None, seed=None, **options):
+                  quat_order: str | None = None, x0=None, seed=None, **options):
         """Every distinct solution (branch) of one target -> beekin.Solutions; the target as for
         `solve`; options: max_solutions, distinct_tol, attempts, patience, starts, joint_weights,
         copies, collision_free_only, free_joint, samples (see beekin.solve_all)."""
@@ -175,7 +175,7 @@ class IK:
         return solutions(self, position, rotation, x0=x0, seed=seed, **options)
 
     def solve_batch(self, targets_=None, orientations=None, *, poses=None, rpy=None, rotvec=None,
-                    quat_order: str = "wxyz", **options):
+                    quat_order: str | None = None, **options):
         """Many targets at once -> beekin.BatchResult (see beekin.solve_batch for the options:
         seed, workers, x0, progress, seed_offset, scheduler, chunk_size)."""
         from .batch import run_batch
@@ -184,7 +184,7 @@ class IK:
                          **options)
 
     def solve_path(self, targets_=None, orientations=None, *, poses=None, rpy=None, rotvec=None,
-                   quat_order: str = "wxyz", **options):
+                   quat_order: str | None = None, **options):
         """A path of poses, each warm-started from the answer before -> beekin.PathResult (see
         beekin.solve_path for the options: q0, max_step, seed, seed_offset)."""
         from .path import run_path

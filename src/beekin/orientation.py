@@ -105,8 +105,9 @@ def as_orientation(value, form: str | None = None) -> np.ndarray | None:
         value: a (3, 3) rotation matrix, a (4,) unit quaternion (w, x, y, z), or (3,) roll, pitch,
             yaw [rad] or rotation vector [rad]; a (9,) sequence is read as a matrix row by row when
             ``form="matrix"``.
-        form: "matrix", "quaternion", "rpy" or "rotvec" to say which; None tells a matrix from a
-            quaternion by the shape and refuses three numbers (they could be rpy or a rotation vector).
+        form: "matrix", "quaternion" (read as (w, x, y, z)), "rpy" or "rotvec" to say which; None
+            takes a (3, 3) matrix and refuses four numbers (a quaternion's order must be stated) and
+            three (they could be rpy or a rotation vector).
 
     A quaternion within 1e-3 of unit norm is normalised, a matrix within 1e-3 of orthonormal is
     re-orthonormalised; anything further is refused with InvalidInputError (beekin._validate).

@@ -61,7 +61,7 @@ class PathResult:
 
 
 def run_path(ik, positions=None, orientations=None, *, poses=None, rpy=None, rotvec=None,
-             quat_order: str = "wxyz", q0=None, max_step: float | None = None, seed=0,
+             quat_order: str | None = None, q0=None, max_step: float | None = None, seed=0,
              seed_offset: int = 0) -> PathResult:
     """beekin.IK.solve_path: m poses with the IK's robot, solver and options (see beekin.solve_path)."""
     if isinstance(seed_offset, bool) or not isinstance(seed_offset, (int, np.integer)) or seed_offset < 0:

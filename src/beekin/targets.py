@@ -64,7 +64,7 @@ def _orientation(orientation, rpy, rotvec, quat_order) -> np.ndarray | None:
 
 
 def one_target(position, orientation=None, *, pose=None, rpy=None, rotvec=None,
-               quat_order: str = "wxyz") -> tuple[np.ndarray, np.ndarray | None]:
+               quat_order: str | None = None) -> tuple[np.ndarray, np.ndarray | None]:
     """(position (3,) [m], rotation (3, 3) or None) of one target, both contiguous float64 copies.
 
     position: (3,) [m], a (4, 4) pose, or a (position, orientation) pair; pose: a (4, 4) pose
@@ -105,6 +105,7 @@ def stacked_targets(positions, orientations=None, **kinds) -> tuple[np.ndarray, 
             pos = np.ascontiguousarray(pos)
             rot = np.ascontiguousarray(rot)
             if np.abs(pos).max() <= _validate.MAX_POSITION and rotations_exact(rot, EXACT):  # NaN fails both
-                _validate.as_quat_order(kinds.get("quat_order", "wxyz"))
+                if kinds.get("quat_order") is not None:
+                    _validate.as_quat_order(kinds["quat_order"])
                 return pos, rot
     return _validate.as_targets(positions, orientations, **kinds)

@@ -182,7 +182,7 @@ def _solve_batch_chunks(args, robot, options, first, chunks, client) -> int:
                     continue
                 _warn_skipped(pending, args.targets)
                 pending = []
-                result = solve_batch(robot, table.positions, table.quaternions, seed_offset=solved, scheduler=client,
+                result = solve_batch(robot, table.positions, table.quaternions, quat_order="wxyz", seed_offset=solved, scheduler=client,
                                      progress=None if isinstance(bar, _NoBar) else lambda k: bar.advance(task, k),
                                      **options)
                 solved += len(table.rows)
@@ -238,7 +238,7 @@ def _cmd_solve_batch_all(args: argparse.Namespace, robot, table) -> int:
         params = solver_params(args)
         for i, row in enumerate(table.rows):
             orientation = None if table.quaternions is None else table.quaternions[i]
-            found = solve_all(robot, table.positions[i], orientation=orientation, solver=args.solver, seed=args.seed,
+            found = solve_all(robot, table.positions[i], orientation=orientation, quat_order="wxyz", solver=args.solver, seed=args.seed,
                               tol=args.tol, rot_tol=args.rot_tol, tool=args.tool, orientation_weight=args.rot_weight,
                               q_ref=args.q_ref, posture_weight=args.posture_weight, **collision, **params)
             if found.warning:
@@ -251,7 +251,7 @@ def _cmd_solve_batch_all(args: argparse.Namespace, robot, table) -> int:
                                          "min_clearance": [r.min_clearance for r in found],
                                          "collision_free": [bool(r.collision_free) for r in found]}))
     else:
-        found = solve_all_batch(robot, table.positions, table.quaternions, solver=args.solver, seed=args.seed,
+        found = solve_all_batch(robot, table.positions, table.quaternions, quat_order="wxyz", solver=args.solver, seed=args.seed,
                                 workers=args.workers, tol=args.tol, rot_tol=args.rot_tol, tool=args.tool,
                                 orientation_weight=args.rot_weight, **posture, **solver_params(args))
         notes = len(found.warnings)  # targets whose list reported a limit or a continuous family
@@ -325,7 +325,7 @@ def cmd_solve_path(args: argparse.Namespace) -> int:
             _warn_skipped(pending, args.targets)
             pending = []
             # each piece starts from the last answer of the one before: the answers of one call
-            result = solve_path(robot, table.positions, table.quaternions, q0=previous, seed_offset=poses,
+            result = solve_path(robot, table.positions, table.quaternions, quat_order="wxyz", q0=previous, seed_offset=poses,
                                 **options)
             extra = {"step": result.steps}
             if result.collision_free is not None:

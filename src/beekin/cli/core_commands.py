@@ -76,14 +76,18 @@ def _collision_options(args: argparse.Namespace) -> dict:
 def add_orientation_arguments(p) -> None:
     """--quat / --rpy / --matrix (one of them), --rot-tol, --rot-weight on a solve-like parser."""
     group = p.add_mutually_exclusive_group()
-    group.add_argument("--quat", nargs=4, type=finite_float, metavar=("W", "X", "Y", "Z"),
-                       help="target orientation, unit quaternion scalar first (norm within 1e-3 of 1 is normalised)")
+    group.add_argument("--quat", nargs=4, type=finite_float, metavar="Q",
+                       help="target orientation, a unit quaternion in the order --quat-order states (norm within "
+                            "1e-3 of 1 is normalised)")
     group.add_argument("--quat-xyzw", nargs=4, type=finite_float, metavar=("X", "Y", "Z", "W"),
                        help="target orientation, unit quaternion scalar last (ROS, scipy)")
     group.add_argument("--rotvec", nargs=3, type=finite_float, metavar=("RX", "RY", "RZ"),
                        help="target orientation, rotation vector (axis times angle) [rad]")
     group.add_argument("--rpy", nargs=3, type=finite_float, metavar=("R", "P", "Y"), help="target orientation, roll pitch yaw [rad] (RotZ(Y) RotY(P) RotX(R))")
     group.add_argument("--matrix", nargs=9, type=finite_float, metavar="R", help="target orientation, rotation matrix R11 R12 ... R33 (row by row)")
+    p.add_argument("--quat-order", choices=("wxyz", "xyzw"),
+                   help="the order of --quat's four numbers: wxyz (scalar first: MuJoCo, transforms3d, the Robotics "
+                        "Toolbox, `beekin fk`) or xyzw (scalar last: ROS messages, scipy, PyBullet); required with --quat")
     p.add_argument("--rot-tol", type=finite_float, default=1e-6, help="orientation tolerance for success [rad] (default 1e-6)")
     p.add_argument("--rot-weight", type=finite_float, default=0.1, help="objective weight of the orientation error [m/rad] (default 0.1)")
 
@@ -93,7 +97,14 @@ def orientation_from_args(args: argparse.Namespace):
     from .. import _validate
 
     if args.quat is not None:
-        return _validate.as_orientation(args.quat, "quaternion")
+        if getattr(args, "quat_order", None) is None:
+            from ..exceptions import InvalidInputError
+
+            raise InvalidInputError("--quat needs --quat-order: wxyz (scalar first, as MuJoCo, transforms3d, the "
+                                    "Robotics Toolbox and `beekin fk` write it) or xyzw (scalar last, as ROS "
+                                    "messages, scipy and PyBullet write it)")
+        return _validate.as_target([0.0, 0.0, 0.0], args.quat, quat_order=getattr(args, "quat_order", None),
+                                   what="--quat")[1]
     if getattr(args, "quat_xyzw", None) is not None:
         return _validate.as_target([0.0, 0.0, 0.0], args.quat_xyzw, quat_order="xyzw", what="--quat-xyzw")[1]
     if getattr(args, "rotvec", None) is not None:
@@ -174,8 +185,8 @@ def cmd_fk(args: argparse.Namespace) -> int:
         print(pose)
     fmt = lambda v: " ".join(f"{x:.9g}" for x in v)  # noqa: E731
     print(f"position [m]           {fmt(out['position'])}   (--position)")
-    print(f"quaternion (w x y z)   {fmt(out['quaternion_wxyz'])}   (--quat)")
-    print(f"quaternion (x y z w)   {fmt(out['quaternion_xyzw'])}   (--quat-xyzw)")
+    print(f"quaternion (w x y z)   {fmt(out['quaternion_wxyz'])}   (--quat ... --quat-order wxyz)")
+    print(f"quaternion (x y z w)   {fmt(out['quaternion_xyzw'])}   (--quat ... --quat-order xyzw, or --quat-xyzw)")
     print(f"roll pitch yaw [rad]   {fmt(out['rpy'])}   (--rpy)")
     return 0
 
