@@ -94,13 +94,17 @@ def solutions(ik, position: np.ndarray, rotation: np.ndarray | None, *, x0=None,
     (3, 3) or None, with the IK's robot, solver and options (see beekin.solve_all)."""
     _seeding.check_seed(seed)
     max_solutions = _validate.as_count(max_solutions, "max_solutions", optional=True)
-    spread = attempts is None and patience is None  # the solver may spread its own starts
-    attempts = 100 if attempts is None else _validate.as_count(attempts, "attempts")
-    patience = 30 if patience is None else _validate.as_count(patience, "patience")
-    starts = SPREAD_STARTS if starts is None else _validate.as_count(starts, "starts")
+    for name, value in (("attempts", attempts), ("patience", patience), ("starts", starts)):
+        if value is not None:
+            _validate.as_count(value, name)
     distinct_tol = _validate.as_positive(distinct_tol, "distinct_tol [rad or m]", error=InvalidParameterError)
     if not isinstance(collision_free_only, (bool, np.bool_)):
         raise InvalidParameterError(f"collision_free_only must be True or False; got {collision_free_only!r}")
+    if (free_joint is None and rotation is not None and ik.options["q_ref"] is None and joint_weights is None
+            and not copies):  # the solver's own listing of every branch in one call, where it has one
+        found = ik.solver.branch_rows(ik.prepared(True), position, rotation, ik.start(x0))
+        if found is not None:
+            return _listed(ik, found, max_solutions)
     problem = ik.problem_at(position, rotation)
     robot = problem.robot
     ref = problem.q_ref
@@ -114,17 +118,31 @@ def solutions(ik, position: np.ndarray, rotation: np.ndarray | None, *, x0=None,
             raise InvalidParameterError("joint_weights must be >= 0")
     if free_joint is not None:
         return _swept(problem, free_joint, samples, seed, max_solutions)
-    instance = ik.solver
-    if rotation is not None and problem.q_ref is None and joint_weights is None and not copies:
-        found = instance.branch_rows(ik.prepared(True), position, rotation, ik.start(x0))
-        if found is not None:  # every branch in one compiled call
-            rows, k, elapsed = found
-            warning = None
-            if max_solutions is not None and k > max_solutions:
-                warning = f"max_solutions={max_solutions} reached: {k - max_solutions} more branches not listed"
-                k = max_solutions
-            kept = results_of_rows(rows, k, elapsed, robot.name, problem.tol, problem.rot_tol)
-            return Solutions(kept, None, range(k), warning is None, warning, robot)
+    spread = attempts is None and patience is None  # the solver may spread its own starts
+    attempts = 100 if attempts is None else int(attempts)
+    patience = 30 if patience is None else int(patience)
+    starts = SPREAD_STARTS if starts is None else int(starts)
+    return _searched(ik.solver, problem, ref, weights, seed, max_solutions, distinct_tol, spread, attempts, patience,
+                     starts, copies, collision_free_only)
+
+
+def _listed(ik, found, max_solutions) -> Solutions:
+    """The Solutions of Solver.branch_rows' (rows, k, elapsed [s]): every branch from one call."""
+    rows, k, elapsed = found
+    robot = ik.robot
+    warning = None
+    if max_solutions is not None and k > max_solutions:
+        warning = f"max_solutions={max_solutions} reached: {k - max_solutions} more branches not listed"
+        k = max_solutions
+    kept = results_of_rows(rows, k, elapsed, robot.name, ik.options["tol"], ik.options["rot_tol"])
+    return Solutions(kept, None, range(k), warning is None, warning, robot)
+
+
+def _searched(instance, problem, ref, weights, seed, max_solutions, distinct_tol, spread, attempts, patience, starts,
+              copies, collision_free_only) -> Solutions:
+    """solve_all's searches: the solver's branch list, the spread LM search, or repeated solves from
+    random starts; then the shared finish (collision filter, order, redundancy note, 2 pi copies)."""
+    robot = problem.robot
     root = _seeding.root_entropy(seed)  # drawn once: attempt i's seed does not depend on how many ran
     warning = None
     starts_run = None
