@@ -139,11 +139,11 @@ class IKProblem:
         problem is position only), both validated float64 arrays. Robot, tool point, goals,
         tolerances and collision checks carry over, the record's other fields shared (its
         collision geometry is not rebuilt)."""
-        position = np.ascontiguousarray(position, dtype=np.float64)
+        position = np.array(position, dtype=np.float64)  # its own copy: the problem may outlive the caller's array
         if (rotation is None) != (self.orientation is None):
             raise InvalidInputError("aimed_at keeps the kind of target: a rotation exactly when the problem has one")
         if rotation is not None:
-            rotation = np.ascontiguousarray(rotation, dtype=np.float64)
+            rotation = np.array(rotation, dtype=np.float64)
         aimed = copy.copy(self)  # (its target-free kernel_problem, when derived, is shared)
         object.__setattr__(aimed, "position", position)
         object.__setattr__(aimed, "orientation", rotation)

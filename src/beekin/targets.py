@@ -16,40 +16,23 @@ from __future__ import annotations
 import numpy as np
 
 from . import _validate
-from ._kernels.rotation import rotation_defect, rotations_exact
+from ._kernels.rotation import rotations_exact, target_exact
 from .exceptions import InvalidInputError
 
 EXACT = 1e-12  # max |R R^T - I| of a rotation the rule passes unchanged (_validate._matrices)
 _LAST_ROW = [0.0, 0.0, 0.0, 1.0]
+_NONE = np.empty((0, 0))  # no rotation (target_exact)
 
 
 def _is_rotation_object(value) -> bool:
     """True for a scipy.spatial.transform.Rotation (recognised without importing scipy)."""
-    return type(value).__module__.startswith("scipy.spatial.transform")
-
-
-def _point(arr: np.ndarray, what: str) -> np.ndarray:
-    """A (3,) float64 array -> a contiguous copy, finite and within MAX_POSITION, or the rule's error."""
-    if arr.shape == (3,):
-        x, y, z = arr.tolist()
-        limit = _validate.MAX_POSITION
-        if -limit <= x <= limit and -limit <= y <= limit and -limit <= z <= limit:  # (NaN fails)
-            return np.array(arr)  # a contiguous copy (of a view, too)
-    return _validate.as_position(arr, what)
-
-
-def _matrix(arr: np.ndarray, what: str) -> np.ndarray:
-    """A (3, 3) float64 array -> a contiguous rotation matrix under the orientation rule."""
-    if arr.shape == (3, 3):
-        rotation = np.array(arr, order="C")
-        defect, det = rotation_defect(rotation)
-        if defect <= EXACT and det > 0.0:  # (NaN fails both)
-            return rotation
-    return _validate.as_rotation_matrix(arr, what)
+    return not isinstance(value, (np.ndarray, list, tuple)) and type(value).__module__.startswith(
+        "scipy.spatial.transform")
 
 
 def _orientation(orientation, rpy, rotvec, quat_order) -> np.ndarray | None:
-    """The rotation (3, 3) of one target's orientation argument(s), or None."""
+    """The rotation (3, 3) of one target's orientation argument(s), or None: a (3, 3) float64 array
+    as given (checked with the position, see one_target), any other form through the rule."""
     if orientation is None and rpy is None and rotvec is None:
         return None
     if _is_rotation_object(orientation):
@@ -59,13 +42,34 @@ def _orientation(orientation, rpy, rotvec, quat_order) -> np.ndarray | None:
     if orientation is not None and rpy is None and rotvec is None:
         arr = _validate._float_array(orientation, "orientation")
         if arr.shape == (3, 3):
-            return _matrix(arr, "orientation")
+            return arr
     return _validate._one_orientation(orientation, rpy, rotvec, quat_order, "orientation")
+
+
+def _checked(position: np.ndarray, rotation: np.ndarray | None, what: str) -> tuple[np.ndarray, np.ndarray | None]:
+    """(position (3,), rotation (3, 3) or None) as contiguous float64 arrays, both checked in one
+    compiled call: a finite position within MAX_POSITION and a rotation exact to rounding pass as
+    they are (a view is copied, a contiguous array kept); anything else goes through the rule
+    (_validate: projected within its tolerance, or the error)."""
+    if position.shape == (3,):
+        position = np.ascontiguousarray(position)
+        if rotation is None:
+            if target_exact(position, _NONE, _validate.MAX_POSITION, EXACT):
+                return position, None
+        elif rotation.shape == (3, 3):
+            rotation = np.ascontiguousarray(rotation)
+            if target_exact(position, rotation, _validate.MAX_POSITION, EXACT):
+                return position, rotation
+    position = _validate.as_position(position, f"{what} position" if what else "target position")
+    if rotation is not None:
+        rotation = _validate.as_rotation_matrix(rotation, f"{what} rotation" if what else "orientation")
+    return position, rotation
 
 
 def one_target(position, orientation=None, *, pose=None, rpy=None, rotvec=None,
                quat_order: str | None = None) -> tuple[np.ndarray, np.ndarray | None]:
-    """(position (3,) [m], rotation (3, 3) or None) of one target, both contiguous float64 copies.
+    """(position (3,) [m], rotation (3, 3) or None) of one target, as contiguous float64 arrays
+    (a view or a list is copied; a contiguous float64 array is used as it is, never written).
 
     position: (3,) [m], a (4, 4) pose, or a (position, orientation) pair; pose: a (4, 4) pose
     instead; at most one of orientation / rpy / rotvec (see the module's text)."""
@@ -74,7 +78,7 @@ def one_target(position, orientation=None, *, pose=None, rpy=None, rotvec=None,
     if pose is None and position is not None:
         arr = _validate._float_array(position, "target position (x, y, z) [m]")
         if arr.shape != (4, 4):
-            return _point(arr, "target position"), _orientation(orientation, rpy, rotvec, quat_order)
+            return _checked(arr, _orientation(orientation, rpy, rotvec, quat_order), "")
         pose, position = arr, None  # a (4, 4) pose given as the position
     if pose is None:
         raise InvalidInputError("no target: give a position (3,) [m] or a (4, 4) pose")
@@ -85,7 +89,7 @@ def one_target(position, orientation=None, *, pose=None, rpy=None, rotvec=None,
     arr = _validate._float_array(pose, "pose")
     if arr.shape != (4, 4) or arr[3].tolist() != _LAST_ROW:
         return _validate.as_pose(arr)  # the rule: a last row within 1e-9 of (0, 0, 0, 1), or the error
-    return _point(arr[:3, 3], "pose position"), _matrix(arr[:3, :3], "pose rotation")
+    return _checked(arr[:3, 3], arr[:3, :3], "pose")
 
 
 def stacked_targets(positions, orientations=None, **kinds) -> tuple[np.ndarray, np.ndarray | None]:

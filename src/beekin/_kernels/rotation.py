@@ -106,3 +106,17 @@ def rotations_exact(rs, tol):
         if not (defect <= tol and det > 0.0):
             return False
     return True
+
+
+@nb.njit(cache=True, nogil=True)
+def target_exact(position, rotation, limit, tol):
+    """True when position (3,) [m] is finite and within +-limit in every coordinate and rotation
+    (3, 3) (length 0: none) is a rotation to `tol` (max |R R^T - I| <= tol, det R > 0); NaN fails.
+    One compiled check of a target's arrays, of any memory layout."""
+    for i in range(3):
+        if not (-limit <= position[i] <= limit):
+            return False
+    if rotation.shape[0] == 0:
+        return True
+    defect, det = rotation_defect(rotation)
+    return defect <= tol and det > 0.0

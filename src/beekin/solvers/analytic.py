@@ -406,10 +406,10 @@ class Analytic(Solver):
         if k <= 0:  # out of reach or outside the limits: the general route reports the reference, unsolved
             return super().solve_target(problem, position, rotation, x0, seed)
         pe, re, f = rows[0, COL_POS:COL_FUN + 1].tolist()
-        q = rows[0, :N].copy()
+        q, history = rows[0, :N], rows[0, COL_FUN:COL_FUN + 1]  # views of the call's own row (no one else writes it)
         if pe <= problem.tol and re <= problem.rot_tol:
-            return self._converged(base, q, f, pe, re, k, 1, np.array([f]), elapsed)
-        return self.make_result(problem, q, f, k, 1, np.array([f]), ENDED_BUDGET, elapsed, (q, pe, re), base)
+            return self._converged(base, q, f, pe, re, k, 1, history, elapsed)
+        return self.make_result(problem, q, f, k, 1, history, ENDED_BUDGET, elapsed, (q, pe, re), base)
 
     def branch_rows(self, prepared, position, rotation, x0):
         if type(prepared) is not tuple:
