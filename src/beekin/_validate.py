@@ -47,9 +47,29 @@ __all__ = [
 
 
 # ------------------------------------------------------------------------------------- scalars
+_REALS = (float, int, np.floating, np.integer)  # (checked first: an ABC check costs ~1 us)
+_INTEGERS = (int, np.integer)
+
+
+def _is_real(value) -> bool:
+    """A real number that is not a bool: int, float, a numpy scalar or any numbers.Real."""
+    return not isinstance(value, (bool, np.bool_)) and (isinstance(value, _REALS) or isinstance(value, numbers.Real))
+
+
+def _finite_float(value) -> float | None:
+    """float(value) for a finite real number that is not a bool, else None."""
+    if not _is_real(value):
+        return None
+    try:
+        number = float(value)
+    except OverflowError:  # an int beyond the float range
+        return None
+    return number if math.isfinite(number) else None
+
+
 def as_number(value, name: str, *, error: type[Exception] = InvalidInputError) -> float:
     """A finite real number (int, float or numpy scalar; not a bool or a string) -> float."""
-    if isinstance(value, (bool, np.bool_)) or not isinstance(value, numbers.Real):
+    if not _is_real(value):
         raise error(f"{name} must be a number; got {value!r}")
     out = float(value)
     if not np.isfinite(out):
@@ -59,10 +79,10 @@ def as_number(value, name: str, *, error: type[Exception] = InvalidInputError) -
 
 def as_tolerance(value, name: str, *, error: type[Exception] = InvalidInputError) -> float:
     """A tolerance or weight: a finite number >= 0 -> float."""
-    if isinstance(value, (bool, np.bool_)) or not isinstance(value, numbers.Real) or not np.isfinite(float(value)) \
-            or float(value) < 0:
+    number = _finite_float(value)
+    if number is None or number < 0:
         raise error(f"{name} must be a finite number >= 0; got {value!r}")
-    return float(value)
+    return number
 
 
 def as_weight(value, name: str, *, positive: bool = False) -> float:
@@ -77,17 +97,18 @@ def as_positive(value, name: str, *, optional: bool = False, error: type[Excepti
     """A finite number > 0 -> float (None passes when optional)."""
     if value is None and optional:
         return None
-    if isinstance(value, (bool, np.bool_)) or not isinstance(value, numbers.Real) or not np.isfinite(float(value)) \
-            or float(value) <= 0:
+    number = _finite_float(value)
+    if number is None or number <= 0:
         raise error(f"{name} must be a positive number{' or None' if optional else ''}; got {value!r}")
-    return float(value)
+    return number
 
 
 def as_count(value, name: str, *, optional: bool = False, error: type[Exception] = InvalidParameterError):
     """An integer >= 1 (counts, workers, attempts) -> int (None passes when optional)."""
     if value is None and optional:
         return None
-    if isinstance(value, (bool, np.bool_)) or not isinstance(value, numbers.Integral) or value < 1:
+    if (isinstance(value, (bool, np.bool_)) or not (isinstance(value, _INTEGERS) or isinstance(value, numbers.Integral))
+            or value < 1):
         raise error(f"{name} must be an integer >= 1{' or None' if optional else ''}; got {value!r}")
     return int(value)
 

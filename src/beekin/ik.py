@@ -23,8 +23,11 @@ from types import MappingProxyType
 import numpy as np
 
 from . import _validate, targets
+from .batch import run_batch
 from .exceptions import InvalidInputError
 from .kinematics.fk import fk as _fk
+from .multi import solutions
+from .path import run_path
 from .problem import IKProblem
 from .robot.library import load_robot
 from .robot.model import Robot
@@ -168,8 +171,6 @@ class IK:
         """Every distinct solution (branch) of one target -> beekin.Solutions; the target as for
         `solve`; options: max_solutions, distinct_tol, attempts, patience, starts, joint_weights,
         copies, collision_free_only, free_joint, samples (see beekin.solve_all)."""
-        from .multi import solutions
-
         position, rotation = targets.one_target(target, orientation, pose=pose, rpy=rpy, rotvec=rotvec,
                                                 quat_order=quat_order)
         return solutions(self, position, rotation, x0=x0, seed=seed, **options)
@@ -178,8 +179,6 @@ class IK:
                     quat_order: str | None = None, **options):
         """Many targets at once -> beekin.BatchResult (see beekin.solve_batch for the options:
         seed, workers, x0, progress, seed_offset, scheduler, chunk_size)."""
-        from .batch import run_batch
-
         return run_batch(self, targets_, orientations, poses=poses, rpy=rpy, rotvec=rotvec, quat_order=quat_order,
                          **options)
 
@@ -187,8 +186,6 @@ class IK:
                    quat_order: str | None = None, **options):
         """A path of poses, each warm-started from the answer before -> beekin.PathResult (see
         beekin.solve_path for the options: q0, max_step, seed, seed_offset)."""
-        from .path import run_path
-
         return run_path(self, targets_, orientations, poses=poses, rpy=rpy, rotvec=rotvec, quat_order=quat_order,
                         **options)
 
