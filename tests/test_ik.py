@@ -174,3 +174,13 @@ def test_robot_file_cached_until_it_changes(tmp_path):
     result = beekin.solve(str(path), target, tol=1e-9, seed=1)
     assert result.success
     assert np.linalg.norm(beekin.fk(second, result.q)[:3, 3] - target) <= 1e-9
+
+
+def test_results_name_their_joints():
+    ur5 = beekin.load_robot("ur5")
+    T = beekin.fk(ur5, np.full(ur5.dof, 0.3))
+    for result in (beekin.IK(ur5).solve(T, seed=0), beekin.IK(ur5, solver="analytic").solve(T),
+                   *beekin.IK(ur5, solver="analytic").solve_all(T)):
+        assert result.joint_names == tuple(ur5.joint_names)
+        assert list(result.named()) == list(ur5.joint_names)
+        assert list(result.named().values()) == result.q.tolist()

@@ -115,7 +115,7 @@ def test_a_sweep_without_a_closed_form_is_solved_numerically():
 @pytest.mark.parametrize("name, kwargs, match", [
     ("ur5", {"free_joint": 1}, "7 joints"),
     ("iiwa14", {"free_joint": 7}, "joint index 0..6"),
-    ("iiwa14", {"free_joint": 2, "samples": 1}, "samples must be >= 2"),
+    ("iiwa14", {"free_joint": 2, "samples": 1}, "samples must be between 2 and 20,000"),
     ("iiwa14", {"free_joint": 2.5}, "joint index"),
 ])
 def test_bad_sweeps_are_refused(name, kwargs, match):
@@ -180,3 +180,14 @@ def test_the_followed_decomposition_solves_as_a_fresh_classification(name, k):
             np.testing.assert_allclose(np.sort(mine, axis=0), np.sort(fresh, axis=0), atol=1e-7)
             compared += 1
     assert compared >= 1
+
+
+def test_a_sweep_beyond_its_stated_sample_count_is_refused_at_once():
+    import time
+
+    panda = beekin.load_robot("panda")
+    T = beekin.fk(panda, 0.5 * (panda.lower + panda.upper))
+    start = time.perf_counter()
+    with pytest.raises(beekin.InvalidParameterError, match="between 2 and 20,000"):
+        beekin.solve_all(panda, T, free_joint=2, samples=10**7)
+    assert time.perf_counter() - start < 5.0

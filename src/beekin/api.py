@@ -113,7 +113,7 @@ def solve_all(robot, position=None, *, orientation=None, pose=None, rpy=None, ro
             collision_free), the collision-free ones first (each group in the order above);
             collision_free_only=True lists only those.
         free_joint, samples: for a 7-joint arm and a full pose, sweep joint free_joint (0-based) over
-            its range in `samples` steps and solve the other six at each (in closed form where
+            its range in `samples` steps (2 to 20,000) and solve the other six at each (in closed form where
             their chain has a decomposition, else by Newton steps warm-started along the sweep;
             `solver` and its parameters are not used): the result samples the continuous family,
             says so in `warning` and `sweep`, and lists each continuous branch's samples in order.

@@ -134,7 +134,7 @@ def _listed(ik, found, max_solutions) -> Solutions:
     if max_solutions is not None and k > max_solutions:
         warning = f"max_solutions={max_solutions} reached: {k - max_solutions} more branches not listed"
         k = max_solutions
-    kept = results_of_rows(rows, k, elapsed, robot.name, ik.options["tol"], ik.options["rot_tol"])
+    kept = results_of_rows(rows, k, elapsed, robot.name, ik.options["tol"], ik.options["rot_tol"], robot.joint_names)
     return Solutions(kept, None, range(k), warning is None, warning, robot)
 
 
@@ -241,6 +241,7 @@ def _searched(instance, problem, ref, weights, seed, max_solutions, distinct_tol
 
 
 _NO_HISTORY = np.zeros(1)
+MAX_SWEEP_SAMPLES = 20_000  # samples of a free-joint sweep at most (each solves a 6-joint chain; 10^5 took 73 s)
 SPREAD_FIRST = 192  # LM starts the spread search runs at least (see _spread_search)
 SPREAD_STARTS = 2048  # ... and at most (benchmarks/solve_all_coverage.py measures the coverage)
 SPREAD_SUCCESSES = 16  # ... going on while fewer descents than this succeeded (unless none did after 4 x SPREAD_FIRST)
@@ -340,8 +341,8 @@ def _swept(problem, free_joint, samples, seed, max_solutions) -> Solutions:
     if isinstance(free_joint, bool) or not isinstance(free_joint, (int, np.integer)):
         raise InvalidParameterError(f"free_joint must be a joint index (int); got {free_joint!r}")
     samples = _validate.as_count(samples, "samples")
-    if samples < 2:
-        raise InvalidParameterError(f"samples must be >= 2 to sweep a joint; got {samples}")
+    if not 2 <= samples <= MAX_SWEEP_SAMPLES:
+        raise InvalidParameterError(f"samples must be between 2 and {MAX_SWEEP_SAMPLES:,} to sweep a joint; got {samples:,}")
     if problem.orientation is None:
         raise InvalidParameterError("free_joint needs a full pose: give an orientation with the position")
     if problem.scene is not None or problem.self_collision:

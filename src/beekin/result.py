@@ -44,6 +44,7 @@ class IKResult:
             penetration depth), None when no scene or self-collision check was asked;
         collision_free: min_clearance >= the scene's margin (None without checks); success needs it;
         closest_pair: (name, name) of the closest pair (a robot link and a link or an obstacle).
+        joint_names: (n,) the robot's joint names, in the order of q (see `named`).
     """
 
     q: np.ndarray
@@ -65,6 +66,11 @@ class IKResult:
     min_clearance: float | None = None
     collision_free: bool | None = None
     closest_pair: tuple | None = None
+    joint_names: tuple = ()
+
+    def named(self) -> dict[str, float]:
+        """{joint name: value [rad or m]} of q, in the robot's joint order."""
+        return dict(zip(self.joint_names, self.q.tolist()))
 
     @classmethod
     def _from_fields(cls, fields: dict) -> "IKResult":
@@ -80,6 +86,7 @@ class IKResult:
             "robot": self.robot,
             "solver": self.solver,
             "q": [float(v) for v in self.q],
+            "joint_names": list(self.joint_names),
             "position_error": float(self.position_error),
             "success": bool(self.success),
             "status": self.status.label,

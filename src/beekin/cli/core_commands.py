@@ -8,6 +8,7 @@ import sys
 import numpy as np
 
 from ..robot.library import load_robot, robot_names
+from ..robot.model import PRISMATIC
 from .output import plain
 from .arguments import (EXIT_CODES_HELP, EXIT_NOT_REACHED, EXIT_OK, SOLVER_NAMES, add_joint_state_arguments, add_seed_argument,
                         add_time_limit_argument, add_xacro_argument, finite_float, joint_columns, print_json,
@@ -16,13 +17,17 @@ from .arguments import (EXIT_CODES_HELP, EXIT_NOT_REACHED, EXIT_OK, SOLVER_NAMES
 
 # The solving modules (and with them numba) are imported by the commands that solve, never to build the
 # parser: `beekin --help` and `beekin robots` start without them (tests/test_startup.py).
+XACRO_TRUST = ("a xacro file is a program (its expressions run as Python and may read any file or environment "
+               "variable): load only xacro files you trust")
 ROBOT_HELP = ("built-in robot name, or a robot file: .toml/.yaml/.json D-H table, .urdf[:BASE]:TIP, "
-              ".xacro[:BASE]:TIP (with --xacro-arg), MuJoCo MJCF .xml[:BASE]:TIP")
+              ".xacro[:BASE]:TIP (with --xacro-arg), MuJoCo MJCF .xml[:BASE]:TIP, SDF .sdf/.world[:BASE]:TIP; "
+              + XACRO_TRUST)
 
 
 def add_parsers(sub) -> None:
     p = sub.add_parser("robots", help="list the built-in robots")
-    p.add_argument("--show", metavar="NAME", help="show one robot (name or file): its table, limits and named poses")
+    p.add_argument("--show", metavar="NAME", help="show one robot (name or file): its table, limits and named poses; "
+                   + XACRO_TRUST)
     p.add_argument("--json", action="store_true", help="print the robots (or the --show robot) as JSON")
     add_xacro_argument(p)
     p.set_defaults(func=cmd_robots)
@@ -217,8 +222,9 @@ def cmd_solve(args: argparse.Namespace) -> int:
     table.add_column("field")
     table.add_column("value")
     table.add_row("target (m)", " ".join(f"{v:.6g}" for v in args.position))
-    table.add_row("q (rad)", " ".join(f"{v:.6f}" for v in result.q))
-    table.add_row("q (deg)", " ".join(f"{v:.3f}" for v in np.rad2deg(result.q)))
+    for name, value, kind in zip(joint_columns(robot), result.q.tolist(), robot.dof_types):
+        shown = f"{value:.6f} m" if kind == PRISMATIC else f"{value:.6f} rad ({np.rad2deg(value):.3f} deg)"
+        table.add_row(text(f"joint {name}"), shown)
     table.add_row("position error (m)", f"{result.position_error:.3e}")
     if result.orientation_error is not None:
         table.add_row("orientation error (rad)", f"{result.orientation_error:.3e}")

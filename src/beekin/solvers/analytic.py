@@ -144,106 +144,6 @@ EMPTY_REF = _EMPTY  # no reference posture (the entry kernels' ref of length 0)
 ROWS_SHAPE = (MAX_BRANCHES, ROW_WIDTH)  # the entry kernel's output table for one pose
 
 
-def _miss(pe: float, re, tol: float, rot_tol) -> str:
-    return (f"position error {pe:.3g} m exceeds tol {tol:g} m" if pe > tol
-            else f"orientation error {re:.3g} rad exceeds rot_tol {rot_tol:g} rad")
-
-
-# The fields of beekin.solve's fast-path result, each computed from its kernel row when first read.
-# The result's source, "_make" in its __dict__: (rows (1, ROW_WIDTH), nfev, time_s [s], robot name,
-# tol, rot_tol, shared) (shared: a list [errors, angles]: the row's (position error, orientation
-# error, objective) as floats and a copy of its angles, each taken on the first read that needs it).
-def _errors(src):
-    shared = src[6]
-    if shared[0] is None:
-        shared[0] = src[0][0, COL_POS:COL_FUN + 1].tolist()
-    return shared[0]
-
-
-def _q(src):
-    shared = src[6]
-    if shared[1] is None:
-        shared[1] = src[0][0, :N].copy()
-    return shared[1]
-
-
-def _pe(src):
-    return _errors(src)[0]
-
-
-def _re(src):
-    return _errors(src)[1]
-
-
-def _fun(src):
-    return _errors(src)[2]
-
-
-def _ok(src):
-    pe, re, _ = _errors(src)
-    return pe <= src[4] and re <= src[5]
-
-
-def _message(src):
-    if _ok(src):
-        return _REACHED
-    pe, re, _ = _errors(src)
-    return f"budget exhausted after 1 cycles: {_miss(pe, re, src[4], src[5])}"
-
-
-_FIELDS = {
-    "q": _q,
-    "fun": _fun,
-    "position_error": _pe,
-    "orientation_error": _re,
-    "success": _ok,
-    "status": lambda src: Status.CONVERGED if _ok(src) else Status.MAX_ITERATIONS,
-    "message": _message,
-    "nfev": lambda src: src[1],
-    "nit": lambda src: 1,
-    "time_s": lambda src: src[2],
-    "solver": lambda src: "analytic",
-    "params": lambda src: dict(_DEFAULT_PARAMS),
-    "history": lambda src: np.array([_fun(src)]),
-    "robot": lambda src: src[3],
-    "tol": lambda src: src[4],
-    "rot_tol": lambda src: src[5],
-    "min_clearance": lambda src: None,
-    "collision_free": lambda src: None,
-    "closest_pair": lambda src: None,
-}
-
-
-_CORE = frozenset(("q", "fun", "position_error", "orientation_error", "success", "status"))
-
-
-class _Deferred:
-    """A field of _RowResult: computed from the kernel row when first read and kept in the
-    instance's __dict__, which every later read finds first (a non-data descriptor)."""
-
-    __slots__ = ("name", "make")
-
-    def __init__(self, name: str):
-        self.name = name
-        self.make = _FIELDS[name]
-
-    def __get__(self, obj, owner=None):
-        if obj is None:  # on the class: the dataclass default, as IKResult's
-            return getattr(IKResult, self.name)
-        d = obj.__dict__
-        src = d.get("_make")
-        if src is None:
-            raise AttributeError(self.name)
-        if self.name in _CORE:  # the fields most callers read, set together (one call, not one per field)
-            pe, re, f = _errors(src)
-            ok = pe <= src[4] and re <= src[5]
-            # (two threads reading at once write equal values: the same floats, one array)
-            d.update(q=_q(src), fun=f, position_error=pe, orientation_error=re, success=ok,
-                     status=_CONVERGED if ok else _MISSED)
-            return d[self.name]
-        return d.setdefault(self.name, self.make(src))
-
-
 def _every_field(obj) -> dict:
     """Every field of a fast-path result, by name (each computed if not yet)."""
     return {name: getattr(obj, name) for name in IKResult.__dataclass_fields__}
@@ -264,17 +164,6 @@ class _FastResult(IKResult):
         return _rebuilt, (_every_field(self),)
 
 
-class _RowResult(_FastResult):
-    """beekin.solve's IKResult on the closed form's fast path, its fields computed from its kernel
-    row when first read (most callers read a few of its 19 fields). Every value is the kernel's:
-    the row's settled angles and their FK-checked errors."""
-
-
-for _field in IKResult.__dataclass_fields__:
-    setattr(_RowResult, _field, _Deferred(_field))
-del _field
-
-
 class _Late:
     """A field of _BranchResult computed on first read, with the others of its kind, from the
     entry's "_call" (time_s [s], robot name, tol, rot_tol) and its core fields (a non-data
@@ -292,11 +181,11 @@ class _Late:
         call = d.get("_call")
         if call is None:
             raise AttributeError(self.name)
-        per, robot_name, tol, rot_tol = call
+        per, robot_name, tol, rot_tol, joint_names = call
         pe, re = d["position_error"], d["orientation_error"]
         message = (_REACHED if d["success"] else "closed-form branch misses the tolerance: "
                    f"position error {pe:.3g} m, orientation error {re:.3g} rad")
-        d.update(time_s=per, robot=robot_name, tol=tol, rot_tol=rot_tol, message=message,
+        d.update(time_s=per, robot=robot_name, tol=tol, rot_tol=rot_tol, message=message, joint_names=joint_names,
                  params=dict(_DEFAULT_PARAMS), history=np.array([d["fun"]]))
         return d[self.name]
 
@@ -316,27 +205,17 @@ class _BranchResult(_FastResult):
     closest_pair = None
 
 
-for _field in ("time_s", "robot", "tol", "rot_tol", "message", "params", "history"):
+for _field in ("time_s", "robot", "tol", "rot_tol", "message", "params", "history", "joint_names"):
     setattr(_BranchResult, _field, _Late(_field))
 del _field
 
 
-def result_of_row(rows: np.ndarray, count: int, elapsed: float, robot_name: str, tol: float, rot_tol: float) -> IKResult:
-    """The IKResult of beekin.solve from the entry kernel's rows (ROWS_SHAPE) (mode 0: the answer in
-    row 0) of a pose with `count` >= 1 branches, as Solver._result gives it (status, message,
-    fields), each field computed on first read (rows is kept: the caller hands over rows no one else
-    writes)."""
-    r = object.__new__(_RowResult)
-    r.__dict__["_make"] = (rows[:1], count, elapsed, robot_name, tol, rot_tol, [None, None])
-    return r
-
-
 def results_of_rows(rows: np.ndarray, k: int, elapsed: float, robot_name: str, tol: float,
-                    rot_tol: float) -> list[IKResult]:
+                    rot_tol: float, joint_names: tuple = ()) -> list[IKResult]:
     """IKResults of solve_all from the first k >= 1 of the entry kernel's rows (ROWS_SHAPE) (mode 1):
     one per branch, the elapsed time [s] shared out; nothing re-solved or re-checked (rows is kept:
     each q is a view of its row, and the caller hands over rows no one else writes)."""
-    call = (elapsed / k, robot_name, tol, rot_tol)
+    call = (elapsed / k, robot_name, tol, rot_tol, joint_names)
     new = object.__new__
     out = []
     append = out.append
@@ -462,7 +341,8 @@ class Analytic(Solver):
                 ("closed-form branch misses the tolerance: position error "
                  f"{pe:.3g} m, orientation error {re if re is not None else 0.0:.3g} rad"),
                 "nfev": 1, "nit": 1, "time_s": per, "solver": "analytic", "params": dict(params),
-                "history": fun[i:i + 1], "robot": name, "tol": tol, "rot_tol": rot_tol}))
+                "history": fun[i:i + 1], "robot": name, "tol": tol, "rot_tol": rot_tol,
+                "joint_names": problem.robot.joint_names}))
         return out
 
     def lists_every_branch(self, problem) -> bool:
