@@ -323,11 +323,23 @@ def _sdf_capsule(shape, where: str, directory, package_dirs) -> tuple:
     return a, b, r
 
 
+
+def _advanced(joint, running: np.ndarray) -> tuple[np.ndarray, bool]:
+    """The running frame (4, 4) after `joint` of a chain walk: a fixed joint's origin multiplied in
+    (moved False), or for a moving joint the frame restarted on its axis, z along it (moved True)."""
+    from ..orientation import rotation_z_onto
+
+    if joint.kind == "fixed":
+        return running @ np.asarray(joint.origin, dtype=float), False
+    align = np.eye(4)
+    axis = np.asarray(joint.axis, dtype=float)
+    align[:3, :3] = rotation_z_onto(axis / np.linalg.norm(axis))
+    return align.T.copy(), True
+
 def collision_from_sdf(robot: Robot, *, srdf=None) -> RobotGeometry:
     """The collision geometry of a robot loaded from an SDF model (robot/sdf.py): the <collision>
     shapes of the chain's links and of links welded to them by fixed joints off the chain, as for URDF
     (ellipsoids as the capsule around them; planes skipped)."""
-    from ..orientation import rotation_z_onto
     from .sdf import CHAIN_SOURCES, collision_shapes
 
     source = CHAIN_SOURCES.get(robot)
@@ -353,14 +365,9 @@ def collision_from_sdf(robot: Robot, *, srdf=None) -> RobotGeometry:
         add(source.base_link, -1, running, set())
     name_next = False
     for joint, link in source.steps:
-        if joint.kind == "fixed":
-            running = running @ np.asarray(joint.origin, dtype=float)
-        else:
-            align = np.eye(4)
-            axis = np.asarray(joint.axis, dtype=float)
-            align[:3, :3] = rotation_z_onto(axis / np.linalg.norm(axis))
+        running, moved = _advanced(joint, running)
+        if moved:
             k += 1
-            running = align.T.copy()
             name_next = True
         if link is not None:
             if name_next:
@@ -380,7 +387,6 @@ def collision_from_mjcf(robot: Robot) -> RobotGeometry:
     meshes and other shapes as MuJoCo's bounding sphere (geom_rbound); planes are skipped."""
     import mujoco
 
-    from ..orientation import rotation_z_onto
     from .mjcf import CHAIN_SOURCES, _pose
 
     source = CHAIN_SOURCES.get(robot)
@@ -438,14 +444,9 @@ def collision_from_mjcf(robot: Robot) -> RobotGeometry:
             if current is not None:
                 add(current, k, running)
             current = joint.name
-        if joint.kind == "fixed":
-            running = running @ np.asarray(joint.origin, dtype=float)
-        else:
-            align = np.eye(4)
-            axis = np.asarray(joint.axis, dtype=float)
-            align[:3, :3] = rotation_z_onto(axis / np.linalg.norm(axis))
+        running, moved = _advanced(joint, running)
+        if moved:
             k += 1
-            running = align.T.copy()
             link_names.append(current)
     if current is not None:
         add(current, k, running)
