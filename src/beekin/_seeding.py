@@ -51,10 +51,19 @@ def entropy_words(entropy: int) -> np.ndarray:
 def seed_words(seed) -> np.ndarray:
     """The little-endian uint32 words (k,) of a seed's root entropy (read-only): what the compiled
     entry calls derive target 0's kernel seed from (the same seed as kernel_seed)."""
+    words = _WORDS.get(seed) if isinstance(seed, int) and not isinstance(seed, bool) else None
+    if words is not None:
+        return words
     if seed is None or isinstance(seed, np.random.Generator):
         return entropy_words(root_entropy(seed))
     check_seed(seed)
-    return _int_words(int(seed))
+    words = _int_words(int(seed))
+    if len(_WORDS) < 4096:
+        _WORDS[int(seed)] = words
+    return words
+
+
+_WORDS: dict = {}  # int seed -> its words (read-only arrays), the first 4096 distinct seeds
 
 
 @functools.lru_cache(maxsize=4096)
