@@ -90,3 +90,23 @@ def test_unwritable_output_file_is_one_line_exit_2(capsys, tmp_path):
     code = main(["plot", "puma560", "0", "0", "0", "0", "0", "0", "--out", str(blocker / "arm.png")])
     err = capsys.readouterr().err
     assert code == 2 and "Traceback" not in err and len(err.strip().splitlines()) == 1
+
+
+def test_every_command_that_takes_a_robot_says_a_xacro_file_is_a_program():
+    """A xacro file runs as a program when it is read: the --help of every command that takes a robot
+    (each has --xacro-arg) says so, and so does docs/robots.md."""
+    import argparse
+    from pathlib import Path
+
+    from beekin.cli import build_parser
+
+    sub = next(a for a in build_parser()._actions if isinstance(a, argparse._SubParsersAction))
+    takes_robot = set()
+    for name, parser in sub.choices.items():
+        if any("--xacro-arg" in action.option_strings for action in parser._actions):
+            text = " ".join(parser.format_help().split())
+            assert "a xacro file is a program" in text and "load only xacro files you trust" in text, name
+            takes_robot.add(name)
+    assert {"robots", "fk", "solve", "solve-batch", "solve-path", "plot", "compare", "study", "view"} <= takes_robot
+    docs = " ".join((Path(__file__).parents[1] / "docs" / "robots.md").read_text().split())
+    assert "A xacro file is a program: load only xacro files you trust." in docs

@@ -333,3 +333,121 @@ def test_xacro_errors_inside_the_file_name_it(tmp_path):
     bad.write_text('<robot xmlns:xacro="http://www.ros.org/wiki/xacro" name="b"><xacro:no_such_macro/></robot>')
     with pytest.raises(RobotModelError, match=r"bad.xacro: xacro cannot expand the file"):
         beekin.load_robot(str(bad))
+
+
+_PATHS_XACRO = """<robot xmlns:xacro="http://www.ros.org/wiki/xacro" name="paths_arm">
+  <xacro:include filename="parts/links.xacro"/>
+  <xacro:property name="pkg" value="$(find my_pkg)"/>
+  <xacro:property name="here" value="$(dirname)"/>
+  <xacro:property name="top" value="$(cwd)"/>
+  <xacro:property name="b" value="${xacro.load_yaml(pkg + '/config/b.yaml')['length']}"/>
+  <xacro:property name="c" value="${xacro.load_yaml(top + '/c.yaml')['length']}"/>
+  <xacro:property name="d" value="${xacro.load_yaml(here + '/d.yaml')['length']}"/>
+  <link name="base"/><link name="l1"/><link name="l2"/><link name="l3"/><link name="tip"/>
+  <xacro:joint name="ja" parent="base" child="l1" length="${a}"/>
+  <xacro:joint name="jb" parent="l1" child="l2" length="${b}"/>
+  <xacro:joint name="jc" parent="l2" child="l3" length="${c}"/>
+  <xacro:joint name="jd" parent="l3" child="tip" length="${d}"/>
+</robot>
+"""
+_PATHS_LINKS = """<robot xmlns:xacro="http://www.ros.org/wiki/xacro">
+  <xacro:property name="a" value="${xacro.load_yaml('a.yaml')['length']}" lazy_eval="false"/>
+  <xacro:macro name="joint" params="name parent child length">
+    <joint name="${name}" type="revolute"><parent link="${parent}"/><child link="${child}"/>
+      <origin xyz="0 0 ${length}"/><axis xyz="0 0 1"/><limit lower="-1" upper="1" effort="1" velocity="1"/></joint>
+  </xacro:macro>
+</robot>
+"""
+
+
+def _yaml(path: Path, length: float) -> None:
+    path.parent.mkdir(parents=True, exist_ok=True)
+    path.write_text(f"length: {length}\n")
+
+
+def test_every_path_a_xacro_reads_is_found_from_its_own_folder_never_the_working_directory(tmp_path, monkeypatch):
+    """Includes, load_yaml (from the included file's folder), $(find PKG) (the file's own folder tree),
+    $(cwd) and $(dirname): the same robot from any working directory, and never the working
+    directory's files of the same names (decoys of 100 m there)."""
+    pytest.importorskip("xacro")
+    for name in ("ROS_PACKAGE_PATH", "AMENT_PREFIX_PATH"):
+        monkeypatch.delenv(name, raising=False)
+    urdf = tmp_path / "ws" / "my_pkg" / "urdf"
+    (urdf / "parts").mkdir(parents=True)
+    (urdf / "arm.urdf.xacro").write_text(_PATHS_XACRO)
+    (urdf / "parts" / "links.xacro").write_text(_PATHS_LINKS)
+    _yaml(urdf / "parts" / "a.yaml", 0.1)  # relative to the including file's folder: parts/
+    _yaml(tmp_path / "ws" / "my_pkg" / "config" / "b.yaml", 0.2)
+    _yaml(urdf / "c.yaml", 0.3)
+    _yaml(urdf / "d.yaml", 0.4)
+    elsewhere = tmp_path / "elsewhere"  # the working directory, holding every name the file reads
+    (elsewhere / "parts").mkdir(parents=True)
+    (elsewhere / "parts" / "links.xacro").write_text(_PATHS_LINKS.replace("'a.yaml'", "'../a.yaml'"))
+    for decoy in ("a.yaml", "parts/a.yaml", "my_pkg/config/b.yaml", "config/b.yaml", "c.yaml", "d.yaml"):
+        _yaml(elsewhere / decoy, 100.0)
+    monkeypatch.chdir(elsewhere)
+    from beekin.robot.xacro_file import INCLUDED_FILES
+
+    for path in (urdf / "arm.urdf.xacro", Path("../ws/my_pkg/urdf/arm.urdf.xacro")):
+        robot = load_urdf(path)
+        np.testing.assert_allclose(beekin.fk(robot, np.zeros(4))[:3, 3], [0, 0, 1.0], atol=1e-15)
+        assert set(INCLUDED_FILES[robot]) == {str(urdf / "parts" / "links.xacro"), str(urdf / "parts" / "a.yaml"),
+                                              str(tmp_path / "ws" / "my_pkg" / "config" / "b.yaml"),
+                                              str(urdf / "c.yaml"), str(urdf / "d.yaml")}
+    monkeypatch.chdir(tmp_path / "ws")
+    robot = load_urdf("my_pkg/urdf/arm.urdf.xacro")
+    np.testing.assert_allclose(beekin.fk(robot, np.zeros(4))[:3, 3], [0, 0, 1.0], atol=1e-15)
+
+
+def test_xacro_find_looks_in_the_package_roots_and_names_them_when_it_fails(tmp_path, monkeypatch):
+    pytest.importorskip("xacro")
+    for name in ("ROS_PACKAGE_PATH", "AMENT_PREFIX_PATH"):
+        monkeypatch.delenv(name, raising=False)
+    path = tmp_path / "robot" / "arm.urdf.xacro"
+    path.parent.mkdir()
+    path.write_text(_PATHS_XACRO.replace("my_pkg", "far_pkg").replace('<xacro:include filename="parts/links.xacro"/>',
+                                                                       '<xacro:include filename="$(find far_pkg)/urdf/links.xacro"/>')
+                    .replace("${xacro.load_yaml(top + '/c.yaml')['length']}", "0.3")
+                    .replace("${xacro.load_yaml(here + '/d.yaml')['length']}", "0.4"))
+    store = tmp_path / "store"
+    (store / "far_pkg" / "urdf").mkdir(parents=True)
+    (store / "far_pkg" / "urdf" / "links.xacro").write_text(_PATHS_LINKS)
+    _yaml(store / "far_pkg" / "urdf" / "a.yaml", 0.1)
+    _yaml(store / "far_pkg" / "config" / "b.yaml", 0.2)
+    monkeypatch.chdir(tmp_path)
+    with pytest.raises(RobotModelError) as info:
+        load_urdf(path)
+    text = str(info.value)
+    assert "\n" not in text and "$(find far_pkg)" in text and "not found" in text
+    assert str(tmp_path / "robot" / "far_pkg") in text and "--package-dir" in text
+    for dirs in ([store], {"far_pkg": store / "far_pkg"}):
+        robot = load_urdf(path, package_dirs=dirs)
+        np.testing.assert_allclose(beekin.fk(robot, np.zeros(4))[:3, 3], [0, 0, 1.0], atol=1e-15)
+    monkeypatch.setenv("ROS_PACKAGE_PATH", str(store))
+    robot = beekin.load_robot(path)
+    np.testing.assert_allclose(beekin.fk(robot, np.zeros(4))[:3, 3], [0, 0, 1.0], atol=1e-15)
+
+
+def test_xacro_loads_from_eight_threads_each_see_their_own_arguments():
+    """xacro keeps its arguments and file stack in module globals: without beekin's lock, about one
+    load in thousands from 8 threads failed ("Undefined substitution argument") or read another
+    thread's arguments. Thread switches are forced every microsecond to make the race likely."""
+    pytest.importorskip("xacro")
+    import sys
+    from concurrent.futures import ThreadPoolExecutor
+
+    def load(k: int):
+        upper = 0.2 + 0.01 * k
+        robot = load_urdf(XACRO, xacro_args={"upper_length": upper, "prefix": f"t{k}_"})
+        return k, upper, robot
+
+    interval = sys.getswitchinterval()
+    sys.setswitchinterval(1e-6)
+    try:
+        with ThreadPoolExecutor(8) as pool:
+            loaded = list(pool.map(load, range(160)))
+    finally:
+        sys.setswitchinterval(interval)
+    for k, upper, robot in loaded:
+        assert robot.joint_names == (f"t{k}_shoulder", f"t{k}_elbow", f"t{k}_wrist")
+        np.testing.assert_allclose(beekin.fk(robot, np.zeros(3))[:3, 3], [0, 0, 0.1 + upper + 0.3 + 0.05], atol=1e-12)

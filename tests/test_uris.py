@@ -116,6 +116,28 @@ def test_unresolved_mesh_names_every_place_looked_and_package_dirs_find_it(tmp_p
     np.testing.assert_allclose(_forearm_capsule(beekin.load_robot(urdf)), expected, atol=1e-12)
 
 
+def test_relative_meshes_of_urdf_and_xacro_files_come_from_their_folder_whatever_the_working_directory(
+        tmp_path, monkeypatch):
+    """The same arm as .urdf and as .urdf.xacro, mesh meshes/forearm.stl, loaded by a relative path and
+    its collision shapes built after the working directory changed: the file's own mesh, never a
+    mesh of the same relative name under the working directory (a larger decoy there)."""
+    pytest.importorskip("xacro")
+    mesh = _forearm_mesh(tmp_path / "robot" / "meshes")
+    a, b, r = mesh_file_capsule(mesh, [1.0, 1.0, 1.0], "test")
+    expected = np.concatenate([a, b, [r]])
+    for decoy in (tmp_path / "elsewhere" / "robot" / "meshes", tmp_path / "elsewhere" / "meshes"):
+        decoy.mkdir(parents=True)
+        trimesh.creation.box(extents=[0.6, 0.4, 0.4]).export(decoy / "forearm.stl")
+    urdf = _arm_with_mesh(tmp_path / "robot" / "arm.urdf", "meshes/forearm.stl")
+    xacro = tmp_path / "robot" / "arm.urdf.xacro"
+    xacro.write_text(urdf.read_text())
+    monkeypatch.chdir(tmp_path)
+    robots = [beekin.load_robot("robot/arm.urdf"), beekin.load_robot("robot/arm.urdf.xacro")]
+    monkeypatch.chdir(tmp_path / "elsewhere")
+    for robot in robots + [beekin.load_robot(urdf), beekin.load_robot(xacro)]:
+        np.testing.assert_allclose(_forearm_capsule(robot), expected, atol=1e-12)
+
+
 def test_lookup_order_the_file_tree_first(tmp_path, monkeypatch):
     near = tmp_path / "pkg" / "m.stl"
     far = tmp_path / "other" / "pkg" / "m.stl"

@@ -7,6 +7,7 @@ import os
 import sys
 
 from .arguments import add_seed_argument, add_xacro_argument, finite_float, positive_int, print_json, robot_from_args
+from .core_commands import XACRO_TRUST
 from .output import plain
 
 
@@ -17,7 +18,7 @@ DEFAULT_SOLVERS = ("mabc", "abc", "pso", "hs", "ga")
 
 def add_parsers(sub) -> None:
     p = sub.add_parser("compare", help="the paper's Table 4: several solvers on the same random targets")
-    p.add_argument("robot", nargs="?", default="puma560", help="built-in robot name or robot file (default puma560)")
+    p.add_argument("robot", nargs="?", default="puma560", help="built-in robot name or robot file (default puma560); " + XACRO_TRUST)
     p.add_argument("--solvers", default=",".join(DEFAULT_SOLVERS),
                    help=f"comma-separated solver names (default {','.join(DEFAULT_SOLVERS)})")
     p.add_argument("--runs", type=positive_int, default=1000, help="targets per solver (default 1000)")

@@ -7,12 +7,13 @@ import shlex
 import sys
 
 from .arguments import add_seed_argument, add_xacro_argument, finite_float, positive_int, print_json, robot_from_args
+from .core_commands import XACRO_TRUST
 from .output import plain
 
 
 def add_parsers(sub) -> None:
     p = sub.add_parser("study", help="run the factorial parameter study (Table 2), resumable")
-    p.add_argument("robot", nargs="?", default="puma560", help="built-in robot name or robot file (default puma560)")
+    p.add_argument("robot", nargs="?", default="puma560", help="built-in robot name or robot file (default puma560); " + XACRO_TRUST)
     p.add_argument("--grid", default="paper",
                    help="'paper' (560 sets: NP x MCN x limit x MR) or a TOML/JSON grid file (default paper)")
     p.add_argument("--runs-per-set", type=positive_int, default=10, help="runs of each set (default 10)")

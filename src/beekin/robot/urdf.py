@@ -13,6 +13,7 @@ fixed transform. The compiled kernels then serve URDF robots unchanged.
 
 from __future__ import annotations
 
+import os
 import weakref
 from dataclasses import dataclass
 from pathlib import Path
@@ -382,13 +383,16 @@ def load_urdf(path, base_link: str | None = None, tip_link: str | None = None, *
     path = Path(path)
     if not path.is_file():
         raise RobotModelError(f"{path}: no such URDF file")
+    # relative meshes are found from the file's folder, taken absolute now: the collision geometry is
+    # built later, perhaps after the working directory changed
+    folder = Path(os.path.abspath(path)).parent
     if path.suffix.lower() == ".xacro":
         from .xacro_file import INCLUDED_FILES, expand_xacro_with_includes
 
-        text, includes = expand_xacro_with_includes(path, xacro_args)
+        text, includes = expand_xacro_with_includes(path, xacro_args, package_dirs)
         robot = load_urdf_string(text, base_link, tip_link, name=name, label=f"{path} (expanded by xacro)",
                                  source_name=path.name, chain=chain, package_dirs=package_dirs,
-                                 directory=path.parent)
+                                 directory=folder)
         INCLUDED_FILES[robot] = includes
         return robot
     if xacro_args:
@@ -402,7 +406,7 @@ def load_urdf(path, base_link: str | None = None, tip_link: str | None = None, *
     except etree.XMLSyntaxError as exc:
         raise RobotModelError(f"{path}: not valid XML: {exc}") from None
     return _robot_from_tree(str(path), root, lambda: _yourdfpy_joints(str(path), str(path)),
-                            base_link, tip_link, chain, name, path.name, stem=path.stem, directory=path.parent,
+                            base_link, tip_link, chain, name, path.name, stem=path.stem, directory=folder,
                             package_dirs=package_dirs)
 
 
