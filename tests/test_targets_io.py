@@ -263,3 +263,44 @@ def test_fifo_folder_link_loop_and_device_targets_are_named_for_what_they_are(tm
         code = main(["solve-batch", "puma560", "--targets", str(tmp_path / name)])
         err = capsys.readouterr().err
         assert code == 2 and err.count("\n") == 1 and why in err
+
+
+# ------------------------------------------------------------------ rotations that double precision cannot make
+
+@pytest.mark.parametrize("header, bad", [
+    ("rx,ry,rz", ["1e300,0,0", "0,-1e200,0", "1e155,1e155,1e155"]),  # rotation vectors whose norm overflows
+    ("rx,ry,rz", ["-1.7e308,1.7e308,0"]),
+])
+def test_a_row_whose_angles_give_no_rotation_is_skipped_like_other_bad_rows(tmp_path, capsys, header, bad):
+    good = ["0.3,0.2,0.1", "0,0,1.5"]
+    lines = [f"0.4,0.1,0.3,{good[0]}", *[f"0.4,0.1,0.3,{b}" for b in bad], "0.45,q,0.35,0,0,0", f"0.45,0.15,0.35,{good[1]}"]
+    path = write(tmp_path, "t.csv", f"x,y,z,{header}\n" + "\n".join(lines) + "\n")
+    table = read_targets(path)
+    last = len(lines) - 1
+    assert table.rows.tolist() == [0, last]  # the bad-angle rows and the bad cell skipped, in row order
+    assert [m.split(":")[0] for m in table.skipped] == [f"row {r}" for r in range(1, last)]
+    assert all("give no finite rotation" in m for m in table.skipped[:len(bad)])
+    assert table.skipped[0].startswith(f"row 1: columns rx, ry, rz: {[float(v) for v in bad[0].split(',')]} [rad]")
+    assert np.isfinite(table.quaternions).all() and np.isfinite(table.positions).all()
+    from scipy.spatial.transform import Rotation
+
+    for row, rotvec in ((0, good[0]), (1, good[1])):  # the kept rows' orientation is their own
+        expected = Rotation.from_rotvec([float(v) for v in rotvec.split(",")]).as_quat()[[3, 0, 1, 2]]
+        assert abs(abs(float(np.dot(table.quaternions[row], expected))) - 1) < 1e-12
+    # solve-batch: the file is solved, the rows skipped with a warning each (not the whole file refused)
+    out = tmp_path / "r.csv"
+    code = main(["solve-batch", "puma560", "--targets", str(path), "--out", str(out), "--solver", "mabc",
+                 "--param", "mcn=2", "--json"])
+    captured = capsys.readouterr()
+    assert code in (0, 1) and "Traceback" not in captured.err
+    assert json.loads(captured.out)["skipped_rows"] == last - 1
+    assert pd.read_csv(out)["row"].tolist() == [0, last]
+    for r in range(1, len(bad) + 1):
+        assert f"row {r}" in captured.err
+
+
+def test_a_file_whose_every_row_gives_no_rotation_has_no_valid_rows(tmp_path):
+    path = write(tmp_path, "t.csv", "x,y,z,rx,ry,rz\n0.4,0.1,0.3,1e300,0,0\n0.4,0.1,0.3,0,0,-1e300\n")
+    with pytest.raises(beekin.InvalidInputError, match=r"no valid rows; first problem: row 0: columns rx, ry, rz: "
+                                                       r"\[1e\+300, 0.0, 0.0\] \[rad\] give no finite rotation"):
+        read_targets(path)

@@ -273,14 +273,28 @@ def _table_from_frame(path: Path, frame: pd.DataFrame, offset: int) -> TargetTab
             norm = np.linalg.norm(values[r, 3:])
             skipped.append(f"row {offset + r}: quaternion norm {norm:.6g} is not 1 (within {QUATERNION_TOL:g})")
     keep = ~(bad_cell | bad_quat)
-    rows = offset + np.flatnonzero(keep)
-    kept = values[keep]
     quaternions = None
     if quat_present:
-        quaternions = kept[:, 3:] / np.linalg.norm(kept[:, 3:], axis=1, keepdims=True)
+        quaternions = values[keep, 3:] / np.linalg.norm(values[keep, 3:], axis=1, keepdims=True)
     elif form is not None:  # roll-pitch-yaw or rotation vector -> (w, x, y, z), through scipy
-        rot = _rotation().from_euler("xyz", kept[:, 3:]) if form == "rpy" else _rotation().from_rotvec(kept[:, 3:])
-        quaternions = rot.as_quat()[:, [3, 0, 1, 2]]
+        angles = values[keep, 3:]
+        with np.errstate(over="ignore", invalid="ignore"):
+            rot = _rotation().from_euler("xyz", angles) if form == "rpy" else _rotation().from_rotvec(angles)
+            quaternions = rot.as_quat()[:, [3, 0, 1, 2]]
+        # angles too large for double precision give no rotation (the same rule as for one target): such a
+        # row is skipped like any other bad row
+        no_rotation = ~np.isfinite(quaternions).all(axis=1)
+        if no_rotation.any():
+            lost = np.flatnonzero(keep)[no_rotation]
+            names = ", ".join(ORIENTATION_COLUMNS[form])
+            messages = list(zip(np.flatnonzero(bad_cell | bad_quat).tolist(), skipped))  # one message a bad row
+            messages += [(int(r), f"row {offset + r}: columns {names}: {values[r, 3:].tolist()} [rad] give no "
+                                  "finite rotation: angles must be small enough for double precision") for r in lost]
+            skipped = [message for _, message in sorted(messages, key=lambda item: item[0])]
+            keep[lost] = False
+            quaternions = quaternions[~no_rotation]
+    rows = offset + np.flatnonzero(keep)
+    kept = values[keep]
     used = set(columns)
     passthrough = {c: frame[c].to_numpy()[keep] for c in frame.columns if c not in used}
     return TargetTable(kept[:, :3], quaternions, rows, skipped, form, passthrough)
