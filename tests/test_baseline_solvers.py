@@ -182,6 +182,40 @@ def test_bad_parameters_are_refused():
         get_solver("ga")(mcn=10)
 
 
+
+def test_every_parameter_of_every_solver_has_a_range_its_errors_name():
+    """Each parameter of each solver is declared with both ends of its range; a value beyond the
+    maximum (an integer too large for a float included, from the API or as CLI text) is one
+    InvalidParameterError naming the parameter and the range, never an OverflowError or a MemoryError."""
+    import dataclasses
+    import re
+
+    from beekin.solvers import solver_names
+    from beekin.solvers.parameters import _number, param
+
+    with pytest.raises(TypeError, match="give its range"):
+        param(1, low=0, high=None)  # a parameter cannot be declared without its maximum
+    checked = 0
+    for name in solver_names():
+        Params = get_solver(name).Params
+        for field in dataclasses.fields(Params):
+            meta = field.metadata
+            assert meta["low"] is not None and meta["high"] is not None, (name, field.name)
+            high = meta["high"]
+            assert f"{_number(high)}]" in Params.describe()[field.name] or f"{_number(high)})" in Params.describe()[field.name]
+            beyond = [high * 2 + 1, 10 ** 400, -(10 ** 400)]
+            if meta["integer"]:
+                beyond.append(int(high) + 1)
+            for value in beyond:
+                with pytest.raises(InvalidParameterError, match=rf"parameter {field.name}=.* is out of range; it must be "
+                                                                rf"an? (integer|number) in [\[(].*, {re.escape(_number(high))}[\])]"):
+                    Params(**{field.name: value})
+            with pytest.raises(InvalidParameterError, match=rf"{field.name}=.*out of range"):
+                Params.from_mapping({field.name: "9" * 400}, solver=name)  # CLI text
+            checked += 1
+    assert checked >= 30
+
+
 def test_every_candidate_in_bounds_on_a_tight_box(puma):
     """Narrow limits around a known configuration: the bounds are active, and the raw answer of each
     search kernel (before Solver.solve settles it into the limits) is already inside them."""

@@ -158,3 +158,25 @@ def test_colony_first_order_is_exact_too(puma):
             assert np.linalg.norm(beekin.fk(puma, result.q)[:3, 3] - pose[:3, 3]) <= 1e-12
     with pytest.raises(beekin.InvalidParameterError, match="central_starts"):
         beekin.solve(puma, [0.4, 0.1, 0.2], central_starts=-1)
+
+
+def test_central_starts_beyond_its_maximum_is_refused_at_once_in_the_api_and_the_cli(puma, capsys):
+    """central_starts sizes the hybrid's table of starts: 10^9 was a MemoryError traceback; now it is
+    beyond the stated maximum, refused before any memory is asked for."""
+    import time
+
+    from beekin.cli import main
+
+    started = time.perf_counter()
+    message = r"parameter central_starts=1000000000 is out of range; it must be an integer in \[0, 100000\]"
+    with pytest.raises(InvalidParameterError, match=message):
+        beekin.solve(puma, [0.4, 0.1, 0.2], central_starts=1_000_000_000)
+    with pytest.raises(InvalidParameterError, match=message):
+        beekin.IK(puma, central_starts=10 ** 9)
+    with pytest.raises(InvalidParameterError, match=r"central_starts=1e\+30 is out of range"):
+        beekin.IK(puma, central_starts=10 ** 30)
+    assert time.perf_counter() - started < 5
+    assert main(["solve", "puma560", "--position", "0.4", "0.1", "0.2", "--param", "central_starts=1000000000"]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "Traceback" not in err and "[0, 100000]" in err
+    assert beekin.IK(puma, central_starts=100_000).solve([0.4, 0.1, 0.2], seed=0).success  # the maximum itself runs

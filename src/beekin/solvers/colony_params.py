@@ -20,8 +20,8 @@ class ColonyParams(SolverParams):
     sn: int = param(13, low=2, high=100_000, integer=True, doc="number of food sources (= employed bees), Table 3 'SN'")
     np: int = param(16, low=1, high=100_000, integer=True, doc="onlooker moves per cycle, Table 3 'NP'")
     mcn: int = param(150, low=1, high=10_000_000, integer=True, doc="maximum cycle number")
-    limit: int = param(60, low=0, integer=True, doc="trials before a source is abandoned to a scout")
-    stop_tol: float | None = param(None, low=0.0, optional=True,
+    limit: int = param(60, low=0, high=10_000_000, integer=True, doc="trials before a source is abandoned to a scout")
+    stop_tol: float | None = param(None, low=0.0, high=1e6, optional=True,
                                    doc="stop once the best cost is <= this [m]; none = run the whole budget")
 
 

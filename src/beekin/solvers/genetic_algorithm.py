@@ -24,13 +24,13 @@ class GeneticAlgorithmParams(SolverParams):
     pop_size: int = param(40, low=2, high=100_000, integer=True, doc="population size")
     generations: int = param(110, low=1, high=10_000_000, integer=True, doc="generations (ignored when max_nfev is set)")
     p_cross: float = param(0.9, low=0.0, high=1.0, doc="crossover probability per pair")
-    eta_c: float = param(15.0, low=0.0, doc="SBX distribution index")
+    eta_c: float = param(15.0, low=0.0, high=1000.0, doc="SBX distribution index")
     p_mut: float | None = param(None, low=0.0, high=1.0, optional=True,
                                 doc="mutation probability per variable; none = 1 / number of joints")
-    eta_m: float = param(20.0, low=0.0, doc="polynomial mutation distribution index")
+    eta_m: float = param(20.0, low=0.0, high=1000.0, doc="polynomial mutation distribution index")
     max_nfev: int | None = param(None, low=1, high=1e10, integer=True, optional=True,
                                  doc="FK evaluation budget; when set it replaces generations as the stopping rule")
-    stop_tol: float | None = param(None, low=0.0, optional=True,
+    stop_tol: float | None = param(None, low=0.0, high=1e6, optional=True,
                                    doc="stop once the best cost is <= this [m]; none = run the whole budget")
 
 

@@ -25,10 +25,10 @@ class HarmonySearchParams(SolverParams):
     improvisations: int = param(5000, low=1, high=1_000_000_000, integer=True, doc="improvisations (ignored when max_nfev is set)")
     hmcr: float = param(0.9, low=0.0, high=1.0, doc="harmony memory considering rate")
     par: float = param(0.3, low=0.0, high=1.0, doc="pitch adjusting rate")
-    bw_frac: float = param(0.01, low=0.0, doc="bandwidth as a fraction of each joint's range")
+    bw_frac: float = param(0.01, low=0.0, high=10.0, doc="bandwidth as a fraction of each joint's range")
     max_nfev: int | None = param(None, low=1, high=1e10, integer=True, optional=True,
                                  doc="FK evaluation budget; when set it replaces improvisations as the stopping rule")
-    stop_tol: float | None = param(None, low=0.0, optional=True,
+    stop_tol: float | None = param(None, low=0.0, high=1e6, optional=True,
                                    doc="stop once the best cost is <= this [m]; none = run the whole budget")
 
 

@@ -32,18 +32,18 @@ class HybridParams(SolverParams):
     np: int = param(6, low=0, high=100_000, integer=True, doc="onlooker moves per ABC cycle")
     cycles: int = param(2, low=0, high=10_000_000, integer=True,
                         doc="ABC cycles, run once the central starts fail (0 = no colony: LM from fresh starts)")
-    limit: int = param(20, low=0, integer=True, doc="ABC trials before a source is abandoned")
+    limit: int = param(20, low=0, high=10_000_000, integer=True, doc="ABC trials before a source is abandoned")
     mr: float = param(0.9, low=0.0, high=1.0, doc="ABC modification rate")
-    sf: float = param(1.0, low=0.0, low_open=True, doc="ABC scaling factor at the start")
-    lm_iters: int = param(40, low=1, integer=True, doc="iterations of one LM descent")
-    lam0: float = param(0.05, low=0.0, low_open=True,
+    sf: float = param(1.0, low=0.0, low_open=True, high=100.0, doc="ABC scaling factor at the start")
+    lm_iters: int = param(40, low=1, high=100_000, integer=True, doc="iterations of one LM descent")
+    lam0: float = param(0.05, low=0.0, low_open=True, high=1e6,
                         doc="LM damping factor: damping = lam0 * |error|^2 (x10 after a rejected step) [1/m^2]")
-    max_step: float = param(1.0, low=0.0, low_open=True, doc="largest joint change of one LM step [rad or m]")
+    max_step: float = param(1.0, low=0.0, low_open=True, high=1e6, doc="largest joint change of one LM step [rad or m]")
     max_nfev: int = param(200_000, low=1, high=1e10, integer=True, doc="budget: FK(+Jacobian) evaluations")
     max_starts: int = param(2000, low=1, high=10_000_000, integer=True, doc="budget: LM descents")
-    polish_iters: int = param(30, low=0, integer=True,
+    polish_iters: int = param(30, low=0, high=100_000, integer=True,
                               doc="null-space steps improving the secondary goal (q_ref, limit margin) once solved")
-    central_starts: int = param(2, low=0, integer=True,
+    central_starts: int = param(2, low=0, high=100_000, integer=True,
                                 doc="LM descents from central starts before the bee colony (0 = the colony first, "
                                     "as the hybrid was specified; 2 measured fastest, docs/benchmarks.md)")
 

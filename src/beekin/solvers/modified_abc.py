@@ -22,7 +22,7 @@ class ModifiedABCParams(ColonyParams):
     np: int = param(16, low=1, high=100_000, integer=True,
                     doc="onlooker moves per cycle, Table 3 'NP' (the factor the parameter study varies)")
     mr: float = param(0.9, low=0.0, high=1.0, doc="modification rate: chance that each parameter changes")
-    sf: float = param(2.0, low=0.0, low_open=True, doc="scaling factor at the start (phi ~ U[-SF, SF])")
+    sf: float = param(2.0, low=0.0, low_open=True, high=100.0, doc="scaling factor at the start (phi ~ U[-SF, SF])")
     sf_window: int | None = param(None, low=1, high=10_000_000, integer=True, optional=True,
                                   doc="moves in the 1/5-rule success ratio; none = one cycle's moves (sn + np)")
 

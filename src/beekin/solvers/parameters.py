@@ -4,34 +4,47 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import numbers
 from typing import Any, Mapping
 
 from .._kernels.population import Stopping
 from ..exceptions import InvalidParameterError
 
 
-def param(default, *, low=None, high=None, low_open=False, high_open=False, integer=False,
+def param(default, *, low, high, low_open=False, high_open=False, integer=False,
           optional=False, doc: str = ""):
-    """A dataclass field with its valid range: [low, high] (open ends with low_open / high_open)."""
+    """A dataclass field with its valid range: [low, high] (open ends with low_open / high_open).
+    Every parameter has both ends: a count or size without a maximum would let one value ask for
+    any amount of memory or time (the maximum is said in every error, and in `describe`)."""
+    if low is None or high is None or not low <= high:
+        raise TypeError(f"param({default!r}): give its range, low <= high (got low={low!r}, high={high!r})")
     return dataclasses.field(default=default, metadata={
         "low": low, "high": high, "low_open": low_open, "high_open": high_open,
         "integer": integer, "optional": optional, "doc": doc,
     })
 
 
+def _shown(value) -> str:
+    """A refused value as the error quotes it: its repr, at most 60 characters."""
+    if isinstance(value, numbers.Integral) and abs(int(value)).bit_length() > 64:  # (repr of a huge int is slow or refused)
+        try:
+            return f"{float(value):.6g}"
+        except OverflowError:
+            return f"<an integer of {abs(int(value)).bit_length()} bits>"
+    text = repr(value) if isinstance(value, (numbers.Real, str)) else f"<{type(value).__name__}>"
+    return text if len(text) <= 60 else f"{text[:40]}... ({len(text)} characters)"
+
+
+def _number(x) -> str:
+    """A range end as written: whole numbers below 1e7 in full (10000000 would be 1e+07), others %g."""
+    return str(int(x)) if float(x).is_integer() and abs(x) < 1e7 else f"{x:g}"
+
+
 def _range_text(meta) -> str:
-    low, high = meta["low"], meta["high"]
     kind = "an integer" if meta["integer"] else "a number"
-    if low is not None and high is not None:
-        left = "(" if meta["low_open"] else "["
-        right = ")" if meta["high_open"] else "]"
-        text = f"{kind} in {left}{low:g}, {high:g}{right}"
-    elif low is not None:
-        text = f"{kind} {'>' if meta['low_open'] else '>='} {low:g}"
-    elif high is not None:
-        text = f"{kind} {'<' if meta['high_open'] else '<='} {high:g}"
-    else:
-        text = kind
+    left = "(" if meta["low_open"] else "["
+    right = ")" if meta["high_open"] else "]"
+    text = f"{kind} in {left}{_number(meta['low'])}, {_number(meta['high'])}{right}"
     return text + (" (or none)" if meta["optional"] else "")
 
 
@@ -51,25 +64,27 @@ class SolverParams:
                 continue
             if value is None and meta["optional"]:
                 continue
-            if isinstance(value, bool) or not isinstance(value, (int, float)):
-                raise InvalidParameterError(f"parameter {f.name}={value!r} is not {_range_text(meta)}")
-            if isinstance(value, float) and not math.isfinite(value):
-                raise InvalidParameterError(f"parameter {f.name}={value!r} must be finite: {_range_text(meta)}")
+            if isinstance(value, bool) or type(value).__name__ == "bool_" or not isinstance(value, numbers.Real):
+                raise InvalidParameterError(f"parameter {f.name}={_shown(value)} is not {_range_text(meta)}")
+            if not isinstance(value, numbers.Integral):
+                value = float(value)  # (numpy floats, fractions: as a float)
+                if not math.isfinite(value):
+                    raise InvalidParameterError(f"parameter {f.name}={value!r} must be finite: {_range_text(meta)}")
             if meta["integer"]:
-                if float(value) != int(value):
+                if not (isinstance(value, numbers.Integral) or value.is_integer()):
                     raise InvalidParameterError(f"parameter {f.name}={value!r} must be {_range_text(meta)}")
-                object.__setattr__(self, f.name, int(value))
-            else:
-                object.__setattr__(self, f.name, float(value))
-            value = getattr(self, f.name)
+                value = int(value)  # (exact: the range check below needs no float of a huge integer)
+            elif not isinstance(value, float):
+                try:
+                    value = float(value)
+                except OverflowError:  # an integer beyond float range
+                    raise InvalidParameterError(f"parameter {f.name}={_shown(value)} is out of range; it must be "
+                                                f"{_range_text(meta)}") from None
             low, high = meta["low"], meta["high"]
-            bad = not math.isfinite(value)
-            if low is not None:
-                bad = bad or (value <= low if meta["low_open"] else value < low)
-            if high is not None:
-                bad = bad or (value >= high if meta["high_open"] else value > high)
-            if bad:
-                raise InvalidParameterError(f"parameter {f.name}={value!r} is out of range; it must be {_range_text(meta)}")
+            if (value <= low if meta["low_open"] else value < low) or (value >= high if meta["high_open"] else value > high):
+                raise InvalidParameterError(f"parameter {f.name}={_shown(value)} is out of range; it must be "
+                                            f"{_range_text(meta)}")
+            object.__setattr__(self, f.name, value)
         self.check()
 
     def check(self) -> None:

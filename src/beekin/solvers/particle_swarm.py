@@ -22,13 +22,13 @@ class ParticleSwarmParams(SolverParams):
 
     n_particles: int = param(30, low=2, high=100_000, integer=True, doc="swarm size")
     iterations: int = param(150, low=1, high=10_000_000, integer=True, doc="iterations (ignored when max_nfev is set)")
-    w: float = param(0.729, low=0.0, doc="inertia weight")
-    c1: float = param(1.49445, low=0.0, doc="cognitive coefficient")
-    c2: float = param(1.49445, low=0.0, doc="social coefficient")
-    vmax_frac: float = param(1.0, low=0.0, low_open=True, doc="velocity clamp as a fraction of each joint's range")
+    w: float = param(0.729, low=0.0, high=10.0, doc="inertia weight")
+    c1: float = param(1.49445, low=0.0, high=10.0, doc="cognitive coefficient")
+    c2: float = param(1.49445, low=0.0, high=10.0, doc="social coefficient")
+    vmax_frac: float = param(1.0, low=0.0, low_open=True, high=10.0, doc="velocity clamp as a fraction of each joint's range")
     max_nfev: int | None = param(None, low=1, high=1e10, integer=True, optional=True,
                                  doc="FK evaluation budget; when set it replaces iterations as the stopping rule")
-    stop_tol: float | None = param(None, low=0.0, optional=True,
+    stop_tol: float | None = param(None, low=0.0, high=1e6, optional=True,
                                    doc="stop once the best cost is <= this [m]; none = run the whole budget")
 
 
