@@ -30,9 +30,11 @@ lint: $(STAMP)
 	$(BIN)/ruff check src tests benchmarks
 
 # The API reference, built from the docstrings of the public names (beekin.__all__) into build/api;
-# any warning fails the build.
+# any warning fails the build. beekin imports its public names on first use and pdoc reads a module's
+# __dict__, so they are resolved first (`from beekin import *`), then pdoc's command line runs.
 docs: $(STAMP)
-	$(BIN)/python -W error -m pdoc --docformat google -o build/api beekin '!beekin\..*'
+	$(BIN)/python -W error -c 'from beekin import *; from pdoc.__main__ import cli; cli()' \
+		--docformat google -o build/api beekin '!beekin\..*'
 
 # the property-based suite with many more examples (docs/reliability.md)
 fuzz: $(STAMP)

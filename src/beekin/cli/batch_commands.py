@@ -5,8 +5,6 @@ from __future__ import annotations
 import argparse
 import sys
 
-import numpy as np
-
 from .._optional import require
 from ..exceptions import InvalidInputError
 from .core_commands import ROBOT_HELP, _collision_options
@@ -20,7 +18,8 @@ TARGETS_HELP = ("table (.csv or .parquet) with columns x, y, z [m] and optionall
                 "copied to the results; rows are numbered from 0")
 
 
-# The solving and table modules (numba, pandas) are imported by the commands, never to build the parser.
+# The solving and table modules (numba, pandas) are imported by the commands, never to build the parser;
+# numpy too, so that `beekin --help` starts without it.
 DEFAULT_CHUNK_ROWS = 100_000  # = beekin.targets_io.DEFAULT_CHUNK_ROWS (tests/test_startup.py checks it)
 
 PLOT_POSES = 20_000  # solve-path --plot: poses kept for the figure (evenly spaced), and at most as many failed ones
@@ -162,6 +161,8 @@ def cmd_solve_batch(args: argparse.Namespace) -> int:
 
 def _solve_batch_chunks(args, robot, options, first, chunks, client) -> int:
     """solve-batch on the file's chunks (the first one read), on the Dask `client` when given."""
+    import numpy as np
+
     from ..batch import BatchResult
     from ..api import solve_batch
     from ..targets_io import ChunkedTableWriter, count_rows
@@ -226,6 +227,8 @@ def _solve_batch_chunks(args, robot, options, first, chunks, client) -> int:
 def _cmd_solve_batch_all(args: argparse.Namespace, robot, table) -> int:
     """solve-batch --all: beekin.solve_all_batch (one compiled parallel call for a closed-form solver,
     solve_all row by row otherwise), one output row per solution."""
+    import numpy as np
+
     from ..targets_io import write_table
     from ..api import solve_all
     from ..api import solve_all_batch
@@ -289,6 +292,8 @@ class _PlotSample:
 
     def keep(self, result, first: int) -> tuple:
         """(pose index (k,), q (k, n), success (k,)) kept of a piece whose pose 0 is pose `first`."""
+        import numpy as np
+
         index = first + np.arange(len(result.q))
         failed = ~result.success
         failed &= np.cumsum(failed) + self.failures <= PLOT_POSES
@@ -298,6 +303,8 @@ class _PlotSample:
 
 
 def cmd_solve_path(args: argparse.Namespace) -> int:
+    import numpy as np
+
     from ..api import solve_path
     from ..targets_io import ChunkedTableWriter, count_rows, iter_targets
 

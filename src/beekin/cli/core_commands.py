@@ -5,10 +5,6 @@ from __future__ import annotations
 import argparse
 import sys
 
-import numpy as np
-
-from ..robot.library import load_robot, robot_names
-from ..robot.model import PRISMATIC
 from .output import plain
 from .arguments import (EXIT_CODES_HELP, EXIT_NOT_REACHED, EXIT_OK, SOLVER_NAMES, add_joint_state_arguments, add_seed_argument,
                         add_time_limit_argument, add_xacro_argument, finite_float, joint_columns, print_json,
@@ -16,7 +12,8 @@ from .arguments import (EXIT_CODES_HELP, EXIT_NOT_REACHED, EXIT_OK, SOLVER_NAMES
 
 
 # The solving modules (and with them numba) are imported by the commands that solve, never to build the
-# parser: `beekin --help` and `beekin robots` start without them (tests/test_startup.py).
+# parser: `beekin --help` and `beekin robots` start without them (tests/test_startup.py); numpy and the
+# robot library are imported by the commands too, so that `beekin --help` starts without them.
 XACRO_TRUST = ("a xacro file is a program (its expressions run as Python and may read any file or environment "
                "variable): load only xacro files you trust")
 ROBOT_HELP = ("built-in robot name, or a robot file: .toml/.yaml/.json D-H table, .urdf[:BASE]:TIP, "
@@ -124,6 +121,8 @@ def orientation_from_args(args: argparse.Namespace):
 def cmd_robots(args: argparse.Namespace) -> int:
     from rich.table import Table
 
+    from ..robot.library import load_robot, robot_names
+
     from .output import console, text
 
     if args.show:
@@ -150,13 +149,15 @@ def cmd_robots(args: argparse.Namespace) -> int:
 
 def robot_json(robot) -> dict:
     """A robot as JSON: name, dof, joint names, types and limits [rad or m]."""
+    import numpy as np
+
     return {"name": robot.name, "dof": robot.dof, "convention": robot.convention, "source": robot.source,
             "joints": list(robot.joint_names),
             "joint_types": ["prismatic" if t == 1 else "revolute" for t in np.asarray(robot.dof_types).tolist()],
             "lower": np.asarray(robot.limits)[:, 0].tolist(), "upper": np.asarray(robot.limits)[:, 1].tolist()}
 
 
-def pose_json(pose: np.ndarray) -> dict:
+def pose_json(pose) -> dict:
     """A (4, 4) pose as position [m], quaternions in both orders (labelled) and roll-pitch-yaw [rad]."""
     from ..orientation import matrix_to_quat, matrix_to_rpy
 
@@ -165,7 +166,9 @@ def pose_json(pose: np.ndarray) -> dict:
             "rpy": matrix_to_rpy(pose[:3, :3]).tolist()}
 
 
-def _joint_values(robot, values, deg: bool) -> np.ndarray:
+def _joint_values(robot, values, deg: bool):
+    import numpy as np
+
     from ..kinematics.fk import as_joint_vector
 
     q = as_joint_vector(robot, values)
@@ -175,6 +178,8 @@ def _joint_values(robot, values, deg: bool) -> np.ndarray:
 
 
 def cmd_fk(args: argparse.Namespace) -> int:
+    import numpy as np
+
     from ..kinematics import fk
 
     robot = robot_from_args(args)
@@ -197,6 +202,9 @@ def cmd_fk(args: argparse.Namespace) -> int:
 
 
 def cmd_solve(args: argparse.Namespace) -> int:
+    import numpy as np
+
+    from ..robot.model import PRISMATIC
     from ..api import solve
 
     robot = robot_from_args(args)
@@ -248,6 +256,8 @@ def _sweep_options(args: argparse.Namespace) -> dict:
 
 
 def cmd_solve_all(args: argparse.Namespace, robot, orientation=None) -> int:
+    import numpy as np
+
     from ..api import solve_all
 
     if args.q0 is not None:
