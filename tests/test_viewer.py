@@ -209,3 +209,109 @@ def test_urdf_visual_meshes_are_drawn_when_they_load(tmp_path):
     (tmp_path / "link.stl").unlink()  # meshes that do not resolve: capsules instead, no error
     with Viewer(str(tmp_path / "arm.urdf"), port=_free_port(), full_pose=False) as v:
         assert v._mesh_urdf is None and v.state.result is not None
+
+
+# --------------------------------------------------------------------------- binding: host and port
+
+FOREIGN_HOST = "203.0.113.7"  # TEST-NET-3 (RFC 5737): never an address of this machine
+
+
+def _listening_socket(port: int = 0) -> socket.socket:
+    s = socket.socket()
+    s.bind(("127.0.0.1", port))
+    s.listen()
+    return s
+
+
+@pytest.mark.parametrize("host, match", [
+    (FOREIGN_HOST, rf"host '{FOREIGN_HOST}' \({FOREIGN_HOST}\) is not an address of this machine"),
+    ("192.0.2.1", r"host '192.0.2.1' \(192.0.2.1\) is not an address of this machine"),
+    ("no-such-host.invalid", r"host 'no-such-host.invalid' is no name or address of this machine"),
+])
+def test_a_host_that_is_not_this_machine_is_refused_at_once(host, match):
+    import time
+
+    started = time.perf_counter()
+    with pytest.raises(InvalidInputError, match=match):
+        Viewer(ROBOT, host=host, port=0)
+    assert time.perf_counter() - started < 15  # (viser hung for ever; a name lookup may take a few seconds)
+
+
+def test_a_busy_port_is_refused_at_once_even_the_last_one():
+    import time
+
+    busy = _listening_socket()
+    try:
+        port = busy.getsockname()[1]
+        started = time.perf_counter()
+        with pytest.raises(InvalidInputError, match=rf"port {port} on 127.0.0.1 is in use; choose another port"):
+            Viewer(ROBOT, port=port)
+        assert time.perf_counter() - started < 5
+    finally:
+        busy.close()
+    try:
+        last = _listening_socket(65535)  # viser moved on to 65536: an OverflowError in its thread, then a hang
+    except OSError:
+        pytest.skip("port 65535 is taken on this machine")
+    try:
+        with pytest.raises(InvalidInputError, match=r"port 65535 on 127.0.0.1 is in use"):
+            Viewer(ROBOT, port=65535)
+    finally:
+        last.close()
+
+
+def test_every_interface_is_bound_with_a_warning_naming_the_address():
+    with pytest.warns(UserWarning, match=r"the viewer listens on 0\.0\.0\.0:(\d+), every network interface") as caught:
+        v = Viewer(ROBOT, host="0.0.0.0", port=0)
+    try:
+        port = v.server.get_port()
+        assert port > 0 and v.address == f"0.0.0.0:{port}" and f"0.0.0.0:{port}" in str(caught[0].message)
+        assert v.url == f"http://127.0.0.1:{port}"
+        with urllib.request.urlopen(v.url, timeout=30) as page:  # it really listens there
+            assert page.status == 200
+    finally:
+        v.close()
+    import warnings
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # a loopback address: no warning
+        with Viewer(ROBOT, host="127.0.0.1", port=0) as local:
+            assert local.address == f"127.0.0.1:{local.server.get_port()}" and local.url.startswith("http://127.0.0.1:")
+
+
+def test_cli_view_binding_errors_are_one_line_exit_2_and_every_interface_warns():
+    import time
+
+    env = dict(os.environ, PYTHONPATH=str(ROOT / "src") + os.pathsep + os.environ.get("PYTHONPATH", ""))
+    busy = _listening_socket()
+    try:
+        for args, needle in ((["--host", FOREIGN_HOST], "is not an address of this machine"),
+                             (["--port", str(busy.getsockname()[1])], "is in use")):
+            started = time.perf_counter()
+            out = subprocess.run([sys.executable, "-m", "beekin", "view", ROBOT, *args], capture_output=True,
+                                 text=True, env=env, timeout=300)
+            assert out.returncode == 2, out.stderr[-500:]
+            assert out.stderr.count("\n") == 1 and needle in out.stderr and "Traceback" not in out.stderr
+            assert out.stderr.startswith("beekin view: error: ")
+            assert time.perf_counter() - started < 120  # start-up included; viser hung for ever
+    finally:
+        busy.close()
+    proc = subprocess.Popen([sys.executable, "-m", "beekin", "view", ROBOT, "--host", "0.0.0.0", "--port", "0"],
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env)
+    try:
+        line = ""
+        while not line.startswith("beekin view:"):
+            line = proc.stdout.readline()
+            assert line or proc.poll() is None, proc.stderr.read()
+        words = line.split()
+        url = words[words.index("at") + 1].rstrip(",")
+        port = url.rsplit(":", 1)[1]
+        assert url == f"http://127.0.0.1:{port}" and f"listening on 0.0.0.0:{port}" in line
+        proc.send_signal(signal.SIGINT)
+        assert proc.wait(timeout=20) == 130
+        err = proc.stderr.read()
+        assert f"beekin view: warning: the viewer listens on 0.0.0.0:{port}, every network interface" in err
+        assert "Traceback" not in err
+    finally:
+        if proc.poll() is None:
+            proc.kill()

@@ -79,8 +79,11 @@ class Viewer:
     Args:
         robot: a Robot, a built-in name or a robot file (as beekin.load_robot). A URDF file path
             (or `urdf=`) draws the file's visual meshes when they load; otherwise links are capsules.
-        host: interface to bind (default 127.0.0.1, this machine only). port: first port tried;
-            viser takes the next free one if it is busy (see :attr:`url`).
+        host: interface to bind (default 127.0.0.1, this machine only): a name or address of this
+            machine; another is an InvalidInputError at once, and an address beyond this machine
+            (0.0.0.0, ::, a network interface) a UserWarning naming what was bound. port: the port
+            to listen on (0: any free one, see :attr:`url`); a port in use, or one not allowed, is
+            an InvalidInputError at once.
         solver: registry name of the solver used live. full_pose: solve for position and orientation.
         seed: int seed of every solve (the same drag gives the same answers).
         path: optional table written by `beekin solve-path` (columns q_1 .. q_n) played with a slider.
@@ -114,8 +117,18 @@ class Viewer:
         self._solutions = np.empty((0, self.robot.dof))
         self._ghosts: list[_ArmNodes] = []
 
+        addresses = check_bind(host, port)  # before viser, whose server thread hangs on a failed bind
         self.server = viser.ViserServer(host=host, port=port, verbose=verbose)
         try:
+            bound = self.server.get_port()
+            if port and bound != port:  # taken between the check and viser's bind: viser moved on
+                raise InvalidInputError(f"port {port} on {_shown(addresses[0][0])} is in use; choose another port "
+                                        "(--port), or 0 for any free one")
+            self._addresses = [(address, bound) for address, _ in addresses]
+            if not all(_is_loopback(address) for address, _ in addresses):
+                warnings.warn(f"the viewer listens on {self.address}, {_reach_text(addresses)}: anyone who can "
+                              "reach this machine there can see the robot and drive the solver (host 127.0.0.1 keeps "
+                              "it to this machine)", UserWarning, stacklevel=2)
             self._build_scene(urdf if urdf is not None else _urdf_path(robot))
             self._build_gui()
             self._solve_now()
@@ -125,11 +138,19 @@ class Viewer:
 
     # ----------------------------------------------------------------- public API
     @property
+    def address(self) -> str:
+        """The addresses really listened on, ``HOST:PORT`` (numeric; ``0.0.0.0`` / ``[::]``: every
+        interface), comma-separated when a host name stands for several."""
+        return ", ".join(f"{_shown(a)}:{port}" for a, port in self._addresses)
+
+    @property
     def url(self) -> str:
-        """The address to open in a browser (the port viser actually bound)."""
-        host = self.server.get_host()
-        host = "127.0.0.1" if host in ("0.0.0.0", "") else host
-        return f"http://{host}:{self.server.get_port()}"
+        """The address to open in a browser: the one listened on (the port really bound), or, for
+        every interface, this machine's own loopback address."""
+        address, port = self._addresses[0]
+        if _is_wildcard(address):
+            address = "::1" if ":" in address else "127.0.0.1"
+        return f"http://{_shown(address)}:{port}"
 
     @property
     def state(self) -> ViewerState:
@@ -509,16 +530,95 @@ def read_joint_path(robot, path) -> np.ndarray:
 
 
 def _urdf_path(robot):
-    """The URDF file behind a robot given as a path string (``arm.urdf`` or ``arm.urdf:TIP``), else None."""
+    """The URDF file behind a robot given as a path string (``arm.urdf`` or ``arm.urdf:TIP``), else None
+    (``arm.urdf.xacro`` is no URDF file: an ``arm.urdf`` beside it is another robot's)."""
     if not isinstance(robot, (str, Path)):
         return None
-    text = str(robot)
-    for suffix in (".urdf", ".URDF"):
-        at = text.find(suffix)
-        if at >= 0:
-            candidate = Path(text[: at + len(suffix)])
-            return candidate if candidate.is_file() else None
-    return None
+    import re
+
+    match = re.search(r"\.urdf(?=$|:)", str(robot), flags=re.IGNORECASE)
+    if match is None:
+        return None
+    candidate = Path(str(robot)[:match.end()])
+    return candidate if candidate.is_file() else None
+
+
+def check_bind(host: str, port: int) -> list[tuple[str, int]]:
+    """[(numeric address, port)] that a server on `host`:`port` listens on, each checked now by binding
+    it as asyncio's server will (SO_REUSEADDR; IPv6 sockets IPv6-only); an InvalidInputError when
+    `host` is no name or address of this machine, or the port is in use or not allowed. Host "" is
+    every interface."""
+    import errno
+    import socket
+
+    if not isinstance(port, int) or isinstance(port, bool) or not 0 <= port <= 65535:
+        raise InvalidInputError(f"port {port!r}: use an integer 0 .. 65535 (0: any free port)")
+    try:
+        infos = socket.getaddrinfo(host or None, port, type=socket.SOCK_STREAM, flags=socket.AI_PASSIVE)
+    except (socket.gaierror, UnicodeError, ValueError) as exc:
+        why = getattr(exc, "strerror", None) or str(exc)
+        raise InvalidInputError(f"host {host!r} is no name or address of this machine ({why}); use 127.0.0.1 "
+                                "(this machine only), one of its own addresses, or 0.0.0.0 (every interface)") from None
+    out: list[tuple[str, int]] = []
+    sockets = []
+    try:
+        for family, kind, proto, _, address in dict.fromkeys(infos):
+            numeric = address[0]
+            try:
+                sock = socket.socket(family, kind, proto)
+            except OSError:  # an address family this machine lacks: asyncio skips it too
+                continue
+            sockets.append(sock)
+            sock.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)
+            if family == socket.AF_INET6 and hasattr(socket, "IPPROTO_IPV6"):
+                sock.setsockopt(socket.IPPROTO_IPV6, socket.IPV6_V6ONLY, 1)
+            try:
+                sock.bind(address)
+            except OSError as exc:
+                where = f"{_shown(numeric)}:{port}"
+                if exc.errno == errno.EADDRNOTAVAIL:
+                    raise InvalidInputError(f"host {host!r} ({numeric}) is not an address of this machine; use "
+                                            "127.0.0.1 (this machine only), one of its own addresses, or 0.0.0.0 "
+                                            "(every interface)") from None
+                if exc.errno == errno.EADDRINUSE:
+                    raise InvalidInputError(f"port {port} on {_shown(numeric)} is in use; choose another port "
+                                            "(--port), or 0 for any free one") from None
+                if exc.errno in (errno.EACCES, errno.EPERM):
+                    raise InvalidInputError(f"cannot listen on {where}: permission denied (ports below 1024 need "
+                                            "privileges); choose another port (--port), or 0 for any free one") from None
+                raise InvalidInputError(f"cannot listen on {where}: {exc.strerror or exc}") from None
+            out.append((numeric, port))
+    finally:
+        for sock in sockets:
+            sock.close()
+    if not out:
+        raise InvalidInputError(f"host {host!r} gives no address to listen on")
+    return out
+
+
+def _shown(address: str) -> str:
+    """A numeric address as written before ``:PORT`` (IPv6 in brackets)."""
+    return f"[{address}]" if ":" in address else address
+
+
+def _is_wildcard(address: str) -> bool:
+    return address in ("0.0.0.0", "::")
+
+
+def _is_loopback(address: str) -> bool:
+    import ipaddress
+
+    try:
+        return ipaddress.ip_address(address.split("%", 1)[0]).is_loopback
+    except ValueError:
+        return False
+
+
+def _reach_text(addresses) -> str:
+    """Where the addresses listened on can be reached from, in words."""
+    if any(_is_wildcard(a) for a, _ in addresses):
+        return "every network interface of this machine"
+    return "a network interface of this machine"
 
 
 def _chain_base(source: str) -> str | None:
