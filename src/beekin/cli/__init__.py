@@ -7,12 +7,17 @@ import argparse
 import sys
 
 from ..exceptions import BeekinError
-from . import batch_commands, compare_command, core_commands, plot_command, study_commands, view_command
+from . import (batch_commands, compare_command, compile_command, core_commands, plot_command, study_commands,
+               view_command)
 from .output import plain
 from .signals import describe, exit_status, interrupt_of, signals_as_interrupts
 
 # Sub-command modules, in the order `beekin --help` lists them.
-COMMAND_MODULES = [core_commands, batch_commands, plot_command, compare_command, study_commands, view_command]
+COMMAND_MODULES = [core_commands, batch_commands, plot_command, compare_command, study_commands, view_command,
+                   compile_command]
+# Commands that run no compiled kernel (they start without numba); every other one prints a one-line
+# notice on stderr before the first kernel it needs that is not in numba's cache is compiled.
+NO_KERNELS = frozenset({"robots", "analyse", "analyze", "compile"})
 
 
 class _Parser(argparse.ArgumentParser):
@@ -35,6 +40,8 @@ def build_parser() -> argparse.ArgumentParser:
 def main(argv: list[str] | None = None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
+    if args.command not in NO_KERNELS:
+        compile_command.announce_first_compile(args.command)
     try:
         with signals_as_interrupts():  # SIGINT, SIGTERM, SIGHUP: the work stops as for any exception
             return int(args.func(args) or 0)
