@@ -304,3 +304,16 @@ def test_a_file_whose_every_row_gives_no_rotation_has_no_valid_rows(tmp_path):
     with pytest.raises(beekin.InvalidInputError, match=r"no valid rows; first problem: row 0: columns rx, ry, rz: "
                                                        r"\[1e\+300, 0.0, 0.0\] \[rad\] give no finite rotation"):
         read_targets(path)
+
+
+def test_column_names_in_errors_stay_on_one_line(tmp_path):
+    """A quoted header name holding a newline or a comma is named quoted, with its escapes: the error
+    is one line and says where each name ends."""
+    path = write(tmp_path, "t.csv", 'x,"two\nlines","a, b"\n1,2,3\n')
+    with pytest.raises(beekin.InvalidInputError) as info:
+        read_targets(path)
+    assert "\n" not in str(info.value)
+    assert str(info.value).endswith("missing column(s) y, z; found: x, 'two\\nlines', 'a, b'")
+    path = write(tmp_path, "u.csv", 'x,y,z,"rx_\tb"\n1,2,3,4\n')
+    with pytest.raises(beekin.InvalidInputError, match=r"column\(s\) 'rx_\\tb' look like an orientation"):
+        read_targets(path)

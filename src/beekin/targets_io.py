@@ -234,7 +234,7 @@ def _table_from_frame(path: Path, frame: pd.DataFrame, offset: int) -> TargetTab
     frame.columns = _check_names(path, frame.columns)
     missing = [c for c in POSITION_COLUMNS if c not in frame.columns]
     if missing:
-        raise InvalidInputError(f"{path}: missing column(s) {', '.join(missing)}; found: {', '.join(frame.columns) or 'none'}")
+        raise InvalidInputError(f"{path}: missing column(s) {', '.join(missing)}; found: {_names(frame.columns) or 'none'}")
     form = _orientation_form(path, list(frame.columns))
     quat_present = form == "quaternion"
     if len(frame) == 0 and offset == 0:
@@ -314,6 +314,12 @@ def _check_names(path, names) -> list[str]:
     return clean
 
 
+def _names(names) -> str:
+    """Column names for a one-line message: each as written, or quoted with its escapes where it holds
+    a comma, a quote, a newline or another character that is not printable."""
+    return ", ".join(str(n) if str(n).isprintable() and not set(str(n)) & set(",'\"") else repr(str(n)) for n in names)
+
+
 def _numbers(cells) -> np.ndarray:
     """(m,) float64 of a column of cells: numbers as they are, strings parsed (NaN where a cell is
     no number); a column the parser took for booleans is no number at all."""
@@ -340,7 +346,7 @@ def _orientation_form(path, names: list[str]) -> str | None:
     odd = [c for c in names if c not in known and _ORIENTATION_LIKE.match(c)]
     if odd:
         raise InvalidInputError(
-            f"{path}: column(s) {', '.join(odd)} look like an orientation but are not understood; use qw, qx, qy, qz "
+            f"{path}: column(s) {_names(odd)} look like an orientation but are not understood; use qw, qx, qy, qz "
             "(quaternion), roll, pitch, yaw [rad] or rx, ry, rz [rad] (rotation vector), or rename them")
     return complete[0] if complete else None
 
