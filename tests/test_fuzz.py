@@ -358,3 +358,191 @@ def test_compare_fuzz(tmp_path_factory, capsys, args):
         target = np.array([float(row[k]) for k in ("target_x", "target_y", "target_z")])
         error = np.linalg.norm(pose[:3, :3] @ tool + pose[:3, 3] - target)
         assert error == pytest.approx(float(row["position_error"]), abs=1e-9)
+
+
+# ---- robot files with extreme numbers ----------------------------------------------------------
+
+EXTREME = st.one_of(
+    st.sampled_from(["1e155", "-1e155", "1e300", "-1e300", "1.7976931348623157e308", "5e-324", "-5e-324", "1e-300",
+                     "1e6", "-1e6", "1000000.0000001", "999999.9999999", "nan", "inf", "-inf", "0", "-0", "1",
+                     "3.141592653589793", "99999999999999999999", "1" + "0" * 400, "0x10", "1_000", ""]),
+    st.floats(allow_nan=True, allow_infinity=True).map(repr),
+    st.floats(-2.0, 2.0).map(repr))
+
+_EXTREME_URDF = """<robot name="extreme">
+  <link name="base"/><link name="l1"/><link name="l2"/><link name="tip"/>
+  <joint name="mount" type="fixed"><parent link="base"/><child link="l1"/>
+    <origin xyz="{0} {1} {2}" rpy="{3} {4} {5}"/></joint>
+  <joint name="j1" type="revolute"><parent link="l1"/><child link="l2"/>
+    <origin xyz="0 0 {6}"/><axis xyz="{7} {8} 1"/><limit lower="{9}" upper="{10}" effort="1" velocity="1"/></joint>
+  <joint name="j2" type="{kind}"><parent link="l2"/><child link="tip"/>
+    <origin xyz="{11} 0 0.3" rpy="0 {12} 0"/><axis xyz="0 1 0"/><limit lower="{13}" upper="{14}" effort="1" velocity="1"/>
+    {mimic}</joint>
+</robot>"""
+
+
+def _bounded(robot) -> None:
+    """A robot that loaded keeps every limit within the model bounds (1e6 m, 1e6 rad) and has finite
+    FK, by the numpy reference and the compiled kernel alike, at its limits and their middle."""
+    from beekin import fk
+    from beekin.robot.model import MAX_ANGLE, MAX_LENGTH
+
+    assert np.all(robot.lower <= robot.upper)
+    assert np.all(np.abs(np.concatenate([robot.lower, robot.upper])) <= max(MAX_ANGLE, MAX_LENGTH))
+    for q in (robot.lower, robot.upper, 0.5 * (robot.lower + robot.upper)):
+        reference = fk_reference(robot, q)
+        assert np.isfinite(reference).all()
+        np.testing.assert_allclose(fk(robot, q), reference, rtol=1e-9, atol=1e-9 * max(1.0, np.abs(reference).max()))
+
+
+# the template's ordinary numbers: origin xyz, rpy, j1's height, axis x and y, limits, j2's x, pitch, limits
+_ORDINARY = ["0.1", "0", "0.2", "0", "0", "0.3", "0.3", "0", "0", "-1.5", "1.5", "0.05", "0.2", "-0.5", "0.5"]
+# a few of them replaced by extremes: most examples then hold one or two, and some load
+extremes = st.lists(st.tuples(st.integers(0, 14), EXTREME), max_size=3)
+
+
+def _with(ordinary, replaced):
+    numbers = list(ordinary)
+    for at, value in replaced:
+        numbers[at % len(numbers)] = value
+    return numbers
+
+
+@given(replaced=extremes, kind=st.sampled_from(["revolute", "prismatic", "continuous"]),
+       mimic=st.one_of(st.just(""), st.tuples(EXTREME, EXTREME).map(
+           lambda t: f'<mimic joint="j1" multiplier="{t[0]}" offset="{t[1]}"/>'),
+           st.just('<mimic joint="j1" multiplier="-2" offset="0.1"/>')))
+def test_urdf_with_extreme_numbers_fuzz(tmp_path, replaced, kind, mimic):
+    path = tmp_path / "arm.urdf"
+    path.write_text(_EXTREME_URDF.format(*_with(_ORDINARY, replaced), kind=kind, mimic=mimic))
+    robot = _one_line_error(lambda: load_urdf(path))
+    event("loaded" if robot is not None else "refused")
+    if robot is not None:
+        _bounded(robot)
+
+
+_DH_KEYS = ("a", "alpha", "d", "theta", "lower", "upper")
+
+
+@given(kinds=st.lists(st.sampled_from(["revolute", "prismatic", "continuous"]), min_size=1, max_size=3),
+       replaced=st.lists(st.tuples(st.integers(0, 20), EXTREME), max_size=3), unit=st.sampled_from(["rad", "deg"]))
+def test_dh_files_with_extreme_numbers_fuzz(tmp_path, kinds, replaced, unit):
+    def number(text):  # a text that is no number is written as a TOML string (refused as one)
+        return text or '""'
+
+    numbers = _with(["0.3", "0", "0.1", "0", "-1", "1"] * len(kinds) + ["0", "0", "0.5"], replaced)
+    lines = [f'angle_unit = "{unit}"']
+    for j, kind in enumerate(kinds):
+        row = dict(zip(_DH_KEYS, numbers[6 * j: 6 * j + 6]))
+        lines += ["[[joints]]"] + [f"{key} = {number(row[key])}" for key in ("a", "alpha", "d", "theta")]
+        lines += [f'type = "{kind}"', f"limits = [{number(row['lower'])}, {number(row['upper'])}]"]
+    lines += ["[base]", f"xyz = [{', '.join(number(v) for v in numbers[-3:])}]"]
+    path = tmp_path / "arm.toml"
+    path.write_text("\n".join(lines) + "\n")
+    robot = _one_line_error(lambda: load_dh_file(path))
+    event("loaded" if robot is not None else "refused")
+    if robot is not None:
+        _bounded(robot)
+
+
+# ---- target tables: quoted and repeated columns, cells that need quoting --------------------------
+
+COLUMN_NAMES = st.sampled_from(["X", " y", "Z ", "id", "ID", "id,extra", 'say "hi"', "two\nlines", "label", "a;b",
+                                "qw", "row", "[bold]b[/]", ":x:", "note", "\u00e9t\u00e9", "  spaced  "])
+ODD_CELL = st.one_of(cell, st.sampled_from(["a,b 0", '5"', "two\nlines", '"', ",", "x,y,z", "\t", "1,5", '"1"']),
+                     st.text(string.printable, max_size=5))
+
+
+@given(names=st.tuples(st.permutations(["x", "y", "z"]), st.lists(COLUMN_NAMES, max_size=4),
+                       st.integers(0, 6)).map(lambda t: (list(t[0]) + t[1])[:len(t[0]) + len(t[1]) - (t[2] == 0)]),
+       rows=st.lists(st.tuples(st.lists(st.floats(-2, 2).map(repr) | cell, min_size=3, max_size=3),
+                               st.lists(ODD_CELL, min_size=5, max_size=5)).map(lambda t: t[0] + t[1]),
+                     min_size=1, max_size=5),
+       quoting=st.sampled_from([__import__("csv").QUOTE_MINIMAL, __import__("csv").QUOTE_ALL,
+                                __import__("csv").QUOTE_NONNUMERIC]))
+def test_target_tables_with_quoted_and_repeated_columns_fuzz(tmp_path, names, rows, quoting):
+    """A header with quoted names (commas, quotes, newlines), names repeated up to case and spaces,
+    and cells that need quoting: either a one-line error (a repeated name is always one, naming it)
+    or a table whose other columns come back, through the result writer, under their own names,
+    one field per column in every row."""
+    import csv
+
+    from beekin.targets_io import write_table
+
+    path = tmp_path / "t.csv"
+    with path.open("w", newline="") as handle:
+        writer = csv.writer(handle, quoting=quoting)
+        writer.writerow(names)
+        for row in rows:
+            writer.writerow(row[:len(names)])
+    clean = [n.strip().lower() for n in names]
+    try:
+        table = read_targets(path)
+    except BeekinError as exc:
+        assert "\n" not in str(exc).strip() and len(str(exc)) < 2000
+        event("refused: " + str(exc).split(": ", 1)[1][:25])
+        return
+    assert len(set(clean)) == len(clean), f"a repeated column was read: {names}"
+    event("read")
+    assert np.isfinite(table.positions).all() and len(table.rows) == len(table.positions)
+    if not len(table.rows):
+        return
+    import pandas as pd
+
+    out = tmp_path / "r.csv"
+    frame = pd.DataFrame({"row": table.rows, **{name: values for name, values in table.passthrough.items() if name != "row"}})
+    if _one_line_error(lambda: write_table(out, frame)) is None and not out.exists():
+        return
+    with out.open(newline="") as handle:
+        written = list(csv.reader(handle))
+    assert written[0] == list(frame.columns)
+    assert len(written) == len(frame) + 1 and all(len(line) == len(frame.columns) for line in written)
+
+
+# ---- scene, robot and pose names with markup: printed as text ---------------------------------------
+
+MARKUP = st.lists(st.sampled_from(["[bold]", "[/]", "[/bold]", "[red]", "[link=http://e.x]", "[/link]", ":x:",
+                                   ":smile:", "\x1b[31m", "\x1b]8;;http://e.x\x1b\\", "\x07", "\r", "\n", "[", "]",
+                                   "\\[", "a", "b1", "_"]), min_size=1, max_size=4).map("".join)
+
+
+def _printed_as_text(out: str, names) -> None:
+    """No name reached the terminal as markup, an emoji or a control sequence: no escape byte, bell
+    or emoji in the output, and each name that holds no newline or control appears literally (as
+    the output helper shows it, or quoted)."""
+    from beekin.cli.output import plain
+
+    assert "\x1b" not in out and "\x07" not in out and "\u274c" not in out and "\U0001f604" not in out
+    for name in names:  # as written, or quoted with its escapes
+        assert plain(name) in out or repr(name)[1:-1] in out, (name, out[-2000:])
+
+
+@given(name=MARKUP)
+def test_obstacle_names_with_markup_print_as_text_fuzz(tmp_path, capsys, monkeypatch, name):
+    monkeypatch.setenv("COLUMNS", "300")  # one line a row: the name is not wrapped
+    scene = tmp_path / "scene.json"
+    scene.write_text(json.dumps({"obstacle": [{"shape": "sphere", "center": [0.0, 0.0, -1.0], "radius": 0.05,
+                                               "name": name}]}))
+    code = main(["solve", str(DATA / "collision_arm.urdf"), "--position", "0.55", "0.0", "0.25", "--scene", str(scene),
+                 "--param", "max_nfev=3000"])
+    out, err = capsys.readouterr()
+    assert code in (0, 1, 2) and "Traceback" not in err
+    event(f"exit {code}")
+    _printed_as_text(out + err, [])
+    if code != 2:
+        _printed_as_text(out, [name])
+
+
+@given(robot_name=MARKUP, pose_name=MARKUP)
+def test_robot_and_pose_names_with_markup_print_as_text_fuzz(tmp_path, capsys, monkeypatch, robot_name, pose_name):
+    monkeypatch.setenv("COLUMNS", "300")
+    path = tmp_path / "arm.json"
+    path.write_text(json.dumps({"name": robot_name, "joints": [{"a": 0.3, "alpha": 0, "d": 0}, {"a": 0.2, "alpha": 0, "d": 0}],
+                                "poses": {pose_name: [0.1, 0.2]}}))
+    code = main(["robots", "--show", str(path)])
+    out, err = capsys.readouterr()
+    assert code in (0, 2) and "Traceback" not in err
+    event(f"exit {code}")
+    _printed_as_text(out + err, [])
+    if code == 0:
+        _printed_as_text(out, [robot_name, pose_name])
