@@ -1,66 +1,115 @@
-"""Start-up times of the `beekin` command, each in fresh processes (median of --runs, default 10), with
-the floor `python -c "import numpy, numba"` beside them.
+"""Start-up times of beekin and the `beekin` command, each in fresh processes (median of --runs, default
+10), with the floors of numba beside them.
 
-    .venv/bin/python benchmarks/startup.py [--runs 10]
+    .venv/bin/python benchmarks/startup.py [--runs 10] [--cold]
 
-"cli package alone" runs the same commands with beekin/__init__.py bypassed (a stand-in package
-object): what `beekin --help` and `beekin robots` cost once importing beekin no longer imports the
-solvers; it also reports whether numba was imported.
+Floors: `python -c "import numpy, numba"`, and the first call of a trivial `@njit(cache=True)` function
+in a fresh process after that import (the function already in numba's cache): what numba itself costs.
+"first beekin.solve" is the first call of `beekin.solve("puma560", [0.45, 0.15, 0.35], seed=1)` after
+`from beekin import solve`, numba's cache warm, timed inside the process; "wall" rows are whole
+processes. --cold also runs `beekin solve puma560 --position 0.45 0.15 0.35` once with an empty numba
+cache (NUMBA_CACHE_DIR set to a new folder) and prints its wall time and its stderr.
+
+The child processes run with Python's bytecode cache on (PYTHONDONTWRITEBYTECODE removed from their
+environment, each command run once before it is timed), as an installed package has its .pyc files:
+with it off, every process compiles each of beekin's modules from source again (about 0.2 s for the
+kernels' modules alone).
 """
 
 from __future__ import annotations
 
 import argparse
+import os
 import statistics
 import subprocess
 import sys
+import tempfile
+import textwrap
 import time
 from pathlib import Path
 
-SRC = Path(__file__).resolve().parents[1] / "src"
 BIN = Path(sys.executable).parent
+SOLVE_ARGS = ["solve", "puma560", "--position", "0.45", "0.15", "0.35", "--seed", "1"]
 
-CLI_ALONE = (
-    "import sys, types; pkg = types.ModuleType('beekin'); pkg.__path__ = [{src!r} + '/beekin']; "
-    "sys.modules['beekin'] = pkg; from beekin.cli import main; import contextlib, io; "
-    "out = io.StringIO(); code = 0\n"
-    "with contextlib.redirect_stdout(out):\n"
-    "    try: code = main({argv!r})\n"
-    "    except SystemExit as e: code = e.code\n"
-    "print('numba' in sys.modules)"
-)
+FLOOR_MODULE = textwrap.dedent("""
+    import numba
+
+    @numba.njit(cache=True)
+    def trivial(x):
+        return x + 1.0
+""")
+FLOOR_CALL = ("import sys, time; sys.path.insert(0, {folder!r}); import numpy, numba; from floor_kernel import trivial\n"
+              "t = time.perf_counter(); trivial(1.0); print(time.perf_counter() - t)")
+FIRST_SOLVE = ("import time; from beekin import solve\n"
+               "t = time.perf_counter(); solve('puma560', [0.45, 0.15, 0.35], seed=1); print(time.perf_counter() - t)")
+IMPORTS_NUMBA = ("import sys, contextlib, io; from beekin.cli import main\n"
+                 "with contextlib.redirect_stdout(io.StringIO()):\n"
+                 "    try: main({argv!r})\n"
+                 "    except SystemExit: pass\n"
+                 "print('numba' in sys.modules)")
 
 
-def _time(cmd: list[str], runs: int) -> tuple[float, str]:
-    times, out = [], ""
+ENV = {key: value for key, value in os.environ.items() if key != "PYTHONDONTWRITEBYTECODE"}
+
+
+def _run(cmd: list[str], env=None) -> subprocess.CompletedProcess:
+    return subprocess.run(cmd, capture_output=True, text=True, check=True, env=env or ENV)
+
+
+def _wall(cmd: list[str], runs: int) -> float:
+    _run(cmd)  # writes the .pyc files it lacks
+    times = []
     for _ in range(runs):
         start = time.perf_counter()
-        done = subprocess.run(cmd, capture_output=True, text=True, check=False)
+        _run(cmd)
         times.append(time.perf_counter() - start)
-        out = done.stdout.strip().splitlines()[-1:] if done.stdout else [""]
-        out = out[0] if out else ""
-    return statistics.median(times), out
+    return statistics.median(times)
+
+
+def _inside(cmd: list[str], runs: int) -> float:
+    """Median of the seconds the command prints as its last line."""
+    _run(cmd)
+    return statistics.median(float(_run(cmd).stdout.strip().splitlines()[-1]) for _ in range(runs))
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--runs", type=int, default=10)
+    parser.add_argument("--cold", action="store_true", help="also the first `beekin solve` with an empty numba cache")
     args = parser.parse_args()
-    py = sys.executable
-    rows = [
-        ("python -c pass", [py, "-c", "pass"]),
-        ("floor: python -c 'import numpy, numba'", [py, "-c", "import numpy, numba"]),
-        ("import beekin", [py, "-c", "import beekin"]),
-        ("beekin --help", [str(BIN / "beekin"), "--help"]),
-        ("beekin robots", [str(BIN / "beekin"), "robots"]),
-        ("cli package alone: --help", [py, "-c", CLI_ALONE.format(src=str(SRC), argv=["--help"])]),
-        ("cli package alone: robots", [py, "-c", CLI_ALONE.format(src=str(SRC), argv=["robots"])]),
-    ]
-    print(f"median of {args.runs} fresh processes, {sys.version.split()[0]}")
-    for label, cmd in rows:
-        seconds, last = _time(cmd, args.runs)
-        note = f"  (numba imported: {last})" if label.startswith("cli package") else ""
-        print(f"{label:42s} {seconds:6.3f} s{note}")
+    py, beekin, runs = sys.executable, str(BIN / "beekin"), args.runs
+    load = os.getloadavg()
+    print(f"median of {runs} fresh processes, Python {sys.version.split()[0]}, "
+          f"load average {load[0]:.2f} {load[1]:.2f} {load[2]:.2f}")
+    with tempfile.TemporaryDirectory() as folder:
+        Path(folder, "floor_kernel.py").write_text(FLOOR_MODULE)
+        floor_call = [py, "-c", FLOOR_CALL.format(folder=folder)]
+        _run(floor_call)  # fills the floor kernel's cache
+        rows = [
+            ("python -c pass", _wall([py, "-c", "pass"], runs)),
+            ("floor: python -c 'import numpy, numba'", _wall([py, "-c", "import numpy, numba"], runs)),
+            ("floor: first call of a cached trivial kernel", _inside(floor_call, runs)),
+            ("  the same, wall", _wall(floor_call, runs)),
+            ("import beekin", _wall([py, "-c", "import beekin"], runs)),
+            ("beekin --help", _wall([beekin, "--help"], runs)),
+            ("beekin robots", _wall([beekin, "robots"], runs)),
+            ("first beekin.solve, after from beekin import solve", _inside([py, "-c", FIRST_SOLVE], runs)),
+            ("  the same, wall", _wall([py, "-c", FIRST_SOLVE], runs)),
+            ("beekin solve puma560 --position 0.45 0.15 0.35, wall", _wall([beekin, *SOLVE_ARGS], runs)),
+        ]
+    for label, seconds in rows:
+        print(f"{label:54s} {seconds:6.3f} s")
+    for argv in (["--help"], ["robots"]):
+        done = _run([py, "-c", IMPORTS_NUMBA.format(argv=argv)])
+        print(f"beekin {' '.join(argv)} imports numba: {done.stdout.strip().splitlines()[-1]}")
+    if args.cold:
+        with tempfile.TemporaryDirectory() as cache:
+            start = time.perf_counter()
+            done = subprocess.run([beekin, *SOLVE_ARGS], capture_output=True, text=True,
+                                  env={**ENV, "NUMBA_CACHE_DIR": cache})
+            print(f"beekin solve, empty numba cache, wall: {time.perf_counter() - start:.1f} s "
+                  f"(exit {done.returncode}); its stderr:")
+            print(textwrap.indent(done.stderr.rstrip() or "(nothing)", "    "))
 
 
 if __name__ == "__main__":

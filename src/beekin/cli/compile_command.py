@@ -12,8 +12,8 @@ from .output import plain
 
 # What the notice says: it is printed once, on stderr, just before the first of beekin's kernels that
 # is not in numba's cache starts compiling.
-NOTICE = ("compiling the numba kernels this command needs, once (a minute or two; later runs load them from "
-          "the cache; `beekin compile` compiles them all ahead)")
+NOTICE = ("compiling the numba kernels this command needs, once (minutes on a small machine; later runs load "
+          "them from the cache; `beekin compile` compiles them all ahead)")
 
 
 _announcing: list[str] = []  # the command the notice names; the listener is installed once per process
@@ -149,7 +149,8 @@ def _run(tasks) -> int:
             run()
             rows.append((label, counter.compiled - before, time.perf_counter() - t0))
             progress.advance(bar)
+    width = max((len(label) for label, _, _ in rows), default=0)
     for label, compiled, seconds in rows:
-        print(plain(f"{label:58s} {compiled:4d} compiled  {seconds:7.1f} s"))
+        print(plain(f"{label:{width}s} {compiled:4d} compiled  {seconds:7.1f} s"))
     print(f"{counter.compiled} kernels compiled, the rest loaded from numba's cache, in {time.perf_counter() - start:.1f} s")
     return 0
