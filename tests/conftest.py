@@ -2,10 +2,16 @@
 Pinocchio frame poses, example-robot-data's folder, and the study database / process lookups of
 the Ctrl-C tests."""
 
+import os
+
 import numpy as np
 import pytest
 
 import beekin
+
+# The `beekin` command's notice before a first compile depends on what earlier tests left in numba's
+# cache; tests of exact stderr would depend on the order. tests/test_startup.py tests the notice itself.
+os.environ.setdefault("BEEKIN_NO_COMPILE_NOTICE", "1")
 
 
 @pytest.fixture(scope="session")

@@ -91,6 +91,7 @@ def test_the_installed_command_starts_without_numba(argv):
 # ------------------------------------------------------------------ beekin compile, the first-compile notice
 def test_compile_fills_the_cache_and_the_notice_comes_once_before_a_compile(tmp_path):
     env = {**os.environ, "NUMBA_CACHE_DIR": str(tmp_path / "cache")}
+    env.pop("BEEKIN_NO_COMPILE_NOTICE", None)  # (tests/conftest.py sets it for every other test)
     beekin = [sys.executable, "-m", "beekin"]
 
     def run(*argv):

@@ -5,13 +5,15 @@ when a kernel they need is not in the cache yet."""
 from __future__ import annotations
 
 import argparse
+import os
 import sys
 import time
 
 from .output import plain
 
 # What the notice says: it is printed once, on stderr, just before the first of beekin's kernels that
-# is not in numba's cache starts compiling.
+# is not in numba's cache starts compiling; BEEKIN_NO_COMPILE_NOTICE=1 leaves it out (the test suite sets
+# it: whether a kernel is cached depends on which tests ran before, so stderr would too).
 NOTICE = ("compiling the numba kernels this command needs, once (minutes on a small machine; later runs load "
           "them from the cache; `beekin compile` compiles them all ahead)")
 
@@ -22,6 +24,8 @@ _announcing: list[str] = []  # the command the notice names; the listener is ins
 def announce_first_compile(command: str) -> None:
     """Print the notice on stderr if, and when, a kernel this process needs has to be compiled (at most
     once per process, however often the command line runs in it)."""
+    if os.environ.get("BEEKIN_NO_COMPILE_NOTICE"):
+        return
     if _announcing:
         _announcing[0] = command
         return
