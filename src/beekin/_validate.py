@@ -118,6 +118,8 @@ def _float_array(value, what: str) -> np.ndarray:
     """value as a float64 array (no copy when it is one), refusing what is not real numbers with
     one InvalidInputError: strings, ragged lists, objects, complex numbers (their imaginary part
     would be dropped) and masked arrays with a masked entry (the mask would be ignored)."""
+    if type(value) is np.ndarray and value.dtype is _FLOAT64:  # (already one: nothing to convert or refuse)
+        return value
     if isinstance(value, _NOT_NUMBERS):
         if isinstance(value, _MASKED):
             if np.ma.is_masked(value):

@@ -284,8 +284,9 @@ class Analytic(Solver):
         elapsed = perf_counter() - start
         if k <= 0:  # out of reach or outside the limits: the general route reports the reference, unsolved
             return super().solve_target(problem, position, rotation, x0, seed)
-        pe, re, f = rows[0, COL_POS:COL_FUN + 1].tolist()
-        q, history = rows[0, :N], rows[0, COL_FUN:COL_FUN + 1]  # views of the call's own row (no one else writes it)
+        row = rows[0]
+        pe, re, f = row[COL_POS:COL_FUN + 1].tolist()
+        q, history = row[:N], row[COL_FUN:COL_FUN + 1]  # views of the call's own row (no one else writes it)
         if pe <= problem.tol and re <= problem.rot_tol:
             return self._converged(base, q, f, pe, re, k, 1, history, elapsed)
         return self.make_result(problem, q, f, k, 1, history, ENDED_BUDGET, elapsed, (q, pe, re), base)
