@@ -84,7 +84,7 @@ def test_the_installed_command_starts_without_numba(argv):
             "    except SystemExit: pass")
     imported = _fresh(code)
     assert "numba" not in imported and "beekin.solvers" not in imported, imported
-    if argv != ["robots"]:  # (the zoo's URDF-style robots build their joint origins with scipy's Rotation)
+    if argv != ["robots"]:  # (the zoo's iiwa14 builds its joint origins with scipy's Rotation)
         assert "scipy" not in imported and "numpy" not in imported, imported
 
 
