@@ -55,7 +55,9 @@ def seed_words(seed) -> np.ndarray:
     if words is not None:
         return words
     if seed is None or isinstance(seed, np.random.Generator):
-        return entropy_words(root_entropy(seed))
+        words = entropy_words(root_entropy(seed))
+        words.setflags(write=False)  # (read-only as every seed's words: one compiled signature)
+        return words
     check_seed(seed)
     words = _int_words(int(seed))
     if len(_WORDS) < 4096:

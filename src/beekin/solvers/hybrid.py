@@ -58,6 +58,9 @@ def hybrid_config(p: HybridParams) -> HybridConfig:
 _NO_START = np.empty(0)
 _NO_WORDS = np.empty(0, dtype=np.uint32)  # hybrid_checked: the kernel seed is given, not derived
 _ONE_WORD = np.zeros(1, dtype=np.uint32)
+for _words in (_NO_WORDS, _ONE_WORD):  # read-only like every seed's words (_seeding.seed_words): numba
+    _words.setflags(write=False)      # types a read-only array apart, and would compile the call twice
+del _words
 
 
 class _Prepared(NamedTuple):

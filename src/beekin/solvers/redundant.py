@@ -16,7 +16,6 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.optimize import linear_sum_assignment
 
 from .._kernels.analytic_geo import FAMILY_TWO_INTERSECTING_SEARCH
 from .._kernels.newton import newton_pose
@@ -301,6 +300,8 @@ def _link(robot: Robot, per_sample: list, jump: float):
         if active and len(qs):
             last = np.array([branches[b][-1] for b in active])
             cost = branch_distance(robot, qs[None, :, :], last[:, None, :])  # (active, k_j)
+            from scipy.optimize import linear_sum_assignment  # (scipy.optimize: 0.5 s to import, needed here only)
+
             rows, cols = linear_sum_assignment(cost)
             for r, c in zip(rows, cols):
                 if cost[r, c] <= jump:
