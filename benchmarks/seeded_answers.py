@@ -43,7 +43,7 @@ if __name__ == "__main__" and sys.argv[1] == "--compare":
     sys.exit(compare(sys.argv[2], sys.argv[3]))
 
 
-def snapshot(path) -> None:
+def snapshot(out_file) -> None:
     out = {}
     puma = beekin.load_robot("puma560")
     ur5 = beekin.load_robot("ur5")
@@ -121,7 +121,7 @@ def snapshot(path) -> None:
     s = beekin.solve_all(panda, T, free_joint=2, samples=16)
     rec("panda-sweep", np.array([r.q for r in s]))
     rec("ur5-all-batch", beekin.solve_all_batch(ur5, np.array([fk(ur5, q) for q in qs(ur5, 5, 3)])).q)
-    with open(path, "wb") as f:
+    with open(out_file, "wb") as f:
         pickle.dump(out, f)
     print(len(out), "entries")
 
