@@ -106,3 +106,25 @@ def test_robot_files_with_bad_content_exit_2_with_one_line(tmp_path, capsys):
         path.write_text(MJCF_FREE)
         _one_line_exit_2(capsys, ["solve", f"{path}:world:arm", *target],
                          "m.xml: the chain passes through the free joint 'loose' of body 'thing'")
+
+
+@pytest.mark.parametrize("command", [
+    ["solve-batch", "puma560", "--targets", "t.csv"],
+    ["solve-path", "puma560", "--targets", "t.csv"],
+    ["plot", "puma560", "0", "0", "0", "0", "0", "0"],
+    ["compare", "puma560", "--runs", "1"],
+])
+def test_an_empty_out_is_refused_naming_it(capsys, command):
+    try:
+        code = main([*command, "--out", ""])
+    except SystemExit as exc:  # (argparse's own exit, as for any bad argument)
+        code = exc.code
+    err = capsys.readouterr().err
+    assert code == 2 and "--out: is empty" in err and "Traceback" not in err and len(err.strip().splitlines()) == 1, err
+
+
+def test_plot_makes_its_output_folder_as_every_command_that_writes(tmp_path):
+    pytest.importorskip("matplotlib")
+    out = tmp_path / "new" / "folder" / "arm.png"
+    assert main(["plot", "puma560", "0", "0.3", "0.2", "0", "0.1", "0", "--out", str(out)]) == 0
+    assert out.stat().st_size > 0

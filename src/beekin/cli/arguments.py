@@ -11,6 +11,14 @@ from typing import Any
 from ..exceptions import InvalidInputError
 
 
+def output_path(text: str) -> str:
+    """argparse type of --out: a file or folder name; an empty one is refused (it named nothing, and
+    the run would have written nothing without a word)."""
+    if not text.strip():
+        raise argparse.ArgumentTypeError("is empty: give a file or folder name")
+    return text
+
+
 def finite_float(text: str) -> float:
     """argparse type: a finite float ('nan', 'inf' and non-numbers are refused with a clear message)."""
     try:

@@ -10,7 +10,7 @@ from ..exceptions import InvalidInputError
 from .core_commands import ROBOT_HELP, _collision_options
 from .output import plain
 from .arguments import (EXIT_CODES_HELP, EXIT_NOT_REACHED, EXIT_OK, add_joint_state_arguments, add_seed_argument,
-                        add_time_limit_argument, add_xacro_argument, finite_float, joint_columns, positive_int,
+                        add_time_limit_argument, add_xacro_argument, finite_float, joint_columns, output_path, positive_int,
                         print_json, robot_from_args, solver_params)
 
 TARGETS_HELP = ("table (.csv or .parquet) with columns x, y, z [m] and optionally one orientation: qw, qx, qy, qz "
@@ -29,7 +29,7 @@ def add_parsers(sub) -> None:
     p = sub.add_parser("solve-batch", help="solve many targets from a CSV or Parquet file", epilog=EXIT_CODES_HELP)
     p.add_argument("robot", help=ROBOT_HELP)
     p.add_argument("--targets", required=True, help=TARGETS_HELP)
-    p.add_argument("--out", help="results table (.csv or .parquet)")
+    p.add_argument("--out", type=output_path, help="results table (.csv or .parquet)")
     _common(p)
     p.add_argument("--workers", type=int, default=None, help="threads (default: all cores)")
     p.add_argument("--all", action="store_true",
@@ -46,7 +46,7 @@ def add_parsers(sub) -> None:
                        epilog=EXIT_CODES_HELP)
     p.add_argument("robot", help=ROBOT_HELP)
     p.add_argument("--targets", required=True, help=TARGETS_HELP + "; in path order")
-    p.add_argument("--out", required=True, help="joint path table (.csv or .parquet)")
+    p.add_argument("--out", type=output_path, required=True, help="joint path table (.csv or .parquet)")
     p.add_argument("--max-step", type=finite_float, default=None, help="largest allowed joint step [rad]; larger is a jump")
     p.add_argument("--plot", help=f"PNG of the joint angles along the path (of at most {PLOT_POSES:,} evenly spaced "
                                   "poses and the failed ones: memory stays bounded)")

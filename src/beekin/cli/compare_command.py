@@ -6,7 +6,8 @@ import argparse
 import os
 import sys
 
-from .arguments import add_seed_argument, add_xacro_argument, finite_float, positive_int, print_json, robot_from_args
+from .arguments import (add_seed_argument, add_xacro_argument, finite_float, output_path, positive_int, print_json,
+                        robot_from_args)
 from .core_commands import XACRO_TRUST
 from .output import plain
 
@@ -30,7 +31,7 @@ def add_parsers(sub) -> None:
     p.add_argument("--workers", type=positive_int, default=None, help="worker processes (default: all cores)")
     p.add_argument("--scheduler", metavar="tcp://HOST:PORT", default=None,
                    help="run on this Dask cluster (needs beekin[cluster]) instead of local processes")
-    p.add_argument("--out", default="compare-out", help="folder for results.csv, summary.json and the plots")
+    p.add_argument("--out", type=output_path, default="compare-out", help="folder for results.csv, summary.json and the plots")
     p.add_argument("--json", action="store_true", help="print summary.json's object instead of the table")
     add_xacro_argument(p)
     # No --q0: compare reruns the paper's protocol, every solver from its own random start on random

@@ -6,7 +6,8 @@ import argparse
 from pathlib import Path
 
 from ..exceptions import InvalidInputError
-from .arguments import add_xacro_argument, finite_float, joint_columns, print_json, robot_from_args
+from .._files import check_writable
+from .arguments import add_xacro_argument, finite_float, joint_columns, output_path, print_json, robot_from_args
 from .core_commands import ROBOT_HELP, _joint_values
 from .output import plain
 
@@ -19,7 +20,7 @@ def add_parsers(sub) -> None:
     p.add_argument("--target", nargs=3, type=finite_float, metavar=("X", "Y", "Z"), help="mark a target point [m]")
     p.add_argument("--also", nargs="+", action="append", type=finite_float, metavar="Q", default=[],
                    help="another joint vector drawn over the first (repeat for several, e.g. every solution)")
-    p.add_argument("--out", required=True, metavar="FILE", help="image file to write (.png, .pdf or .svg)")
+    p.add_argument("--out", type=output_path, required=True, metavar="FILE", help="image file to write (.png, .pdf or .svg)")
     p.add_argument("--json", action="store_true", help="print {robot, joints, q, file} as JSON")
     add_xacro_argument(p)
     p.set_defaults(func=cmd_plot)
@@ -32,8 +33,7 @@ def cmd_plot(args: argparse.Namespace) -> int:
     out = Path(args.out)
     if out.suffix.lower() not in (".png", ".pdf", ".svg"):
         raise InvalidInputError(f"--out {args.out!r}: use a .png, .pdf or .svg file name")
-    if not out.parent.is_dir():
-        raise InvalidInputError(f"--out {args.out!r}: folder {str(out.parent)!r} does not exist")
+    check_writable(out, what="--out")  # its folder made if missing, as every command that writes does
     from ..problem import as_vector3
 
     target = None if args.target is None else as_vector3(args.target, "--target")

@@ -6,7 +6,8 @@ import argparse
 import shlex
 import sys
 
-from .arguments import add_seed_argument, add_xacro_argument, finite_float, positive_int, print_json, robot_from_args
+from .arguments import (add_seed_argument, add_xacro_argument, finite_float, output_path, positive_int, print_json,
+                        robot_from_args)
 from .core_commands import XACRO_TRUST
 from .output import plain
 
@@ -34,7 +35,7 @@ def add_parsers(sub) -> None:
     p = sub.add_parser("analyse", aliases=["analyze"], help="ANOVA + Duncan of a study database: Table 2 and 3")
     p.add_argument("db", help="study database written by `beekin study`")
     p.add_argument("--alpha", type=finite_float, default=0.05, help="level of Duncan's test (default 0.05)")
-    p.add_argument("--out", default=None, help="folder for table2.md, table2.csv, anova.csv, effects.png "
+    p.add_argument("--out", type=output_path, default=None, help="folder for table2.md, table2.csv, anova.csv, effects.png "
                                                "(default: DB name + '_analysis' beside it)")
     p.add_argument("--interactions", type=positive_int, default=None,
                    help="highest ANOVA interaction order (default: all the design allows)")
