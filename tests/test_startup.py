@@ -35,6 +35,19 @@ def test_names_written_out_for_the_help_agree_with_their_registries():
     from beekin.targets_io import DEFAULT_CHUNK_ROWS
 
     assert tuple(arguments.SOLVER_NAMES) == tuple(beekin.solver_names())
+    # the --param help lists every parameter with the range the solver declares (the error's)
+    import dataclasses
+
+    from beekin.solvers import get_solver
+
+    for name in beekin.solver_names():
+        declared = [f for f in dataclasses.fields(get_solver(name).Params) if f.metadata and f.name != "time_limit"]
+        listed = arguments.PARAMETER_RANGES[name]
+        assert [part.split(" ")[0] for part in listed.split(", ")] == [f.name for f in declared] if declared else not listed
+        for field, part in zip(declared, listed.split(", ") if listed else []):
+            meta = field.metadata
+            assert part.split(" ", 1)[1] in get_solver(name).Params.describe()[field.name], (name, part)
+            assert meta["high"] is not None
     assert batch_commands.DEFAULT_CHUNK_ROWS == DEFAULT_CHUNK_ROWS
     assert tuple(compare_command.DEFAULT_SOLVERS) == tuple(DEFAULT_SOLVERS)
 

@@ -10,7 +10,8 @@ from ..exceptions import InvalidInputError
 from .core_commands import ROBOT_HELP, _collision_options
 from .output import plain
 from .arguments import (EXIT_CODES_HELP, EXIT_NOT_REACHED, EXIT_OK, add_joint_state_arguments, add_seed_argument,
-                        add_time_limit_argument, add_xacro_argument, finite_float, joint_columns, output_path, positive_int,
+                        add_time_limit_argument, add_xacro_argument, finite_float, joint_columns, output_path, parameter_help,
+                        positive_int,
                         print_json, robot_from_args, solver_params)
 
 TARGETS_HELP = ("table (.csv or .parquet) with columns x, y, z [m] and optionally one orientation: qw, qx, qy, qz "
@@ -67,7 +68,7 @@ def _common(p) -> None:
                    help="objective weight of the orientation error [m/rad] (default 0.1)")
     p.add_argument("--tool", nargs=3, type=finite_float, metavar=("XS", "YS", "ZS"),
                    help="tool point in the flange/tool frame [m]")
-    p.add_argument("--param", action="append", metavar="NAME=VALUE", help="solver hyper-parameter, repeatable")
+    p.add_argument("--param", action="append", metavar="NAME=VALUE", help=parameter_help("max_starts=500"))
     p.add_argument("--json", action="store_true", help="print the summary as JSON")
     p.add_argument("--scene", metavar="FILE", help="obstacles to keep clear of (a TOML or JSON scene file); adds "
                    "the columns min_clearance [m] and collision_free")

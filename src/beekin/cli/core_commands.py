@@ -7,7 +7,7 @@ import sys
 
 from .output import plain
 from .arguments import (EXIT_CODES_HELP, EXIT_NOT_REACHED, EXIT_OK, SOLVER_NAMES, add_joint_state_arguments, add_seed_argument,
-                        add_time_limit_argument, add_xacro_argument, finite_float, joint_columns, print_json,
+                        add_time_limit_argument, add_xacro_argument, finite_float, joint_columns, parameter_help, print_json,
                         robot_from_args, solver_params)
 
 
@@ -45,7 +45,7 @@ def add_parsers(sub) -> None:
     p.add_argument("--solver", default="hybrid", help=f"one of: {', '.join(SOLVER_NAMES)} (default hybrid)")
     add_seed_argument(p)
     p.add_argument("--tol", type=finite_float, default=1e-6, help="position tolerance for success [m] (default 1e-6)")
-    p.add_argument("--param", action="append", metavar="NAME=VALUE", help="solver hyper-parameter, repeatable (e.g. mcn=300)")
+    p.add_argument("--param", action="append", metavar="NAME=VALUE", help=parameter_help("mcn=300"))
     p.add_argument("--json", action="store_true", help="print the result as one JSON object")
     add_orientation_arguments(p)
     p.add_argument("--all", action="store_true", help="every distinct solution (JSON: a list), nearest mid-limits first")
