@@ -43,8 +43,8 @@ def test_names_written_out_for_the_help_agree_with_their_registries():
     for name in beekin.solver_names():
         declared = [f for f in dataclasses.fields(get_solver(name).Params) if f.metadata and f.name != "time_limit"]
         listed = arguments.PARAMETER_RANGES[name]
-        assert [part.split(" ")[0] for part in listed.split(", ")] == [f.name for f in declared] if declared else not listed
-        for field, part in zip(declared, listed.split(", ") if listed else []):
+        assert [part.split(" ")[0] for part in listed] == [f.name for f in declared]
+        for field, part in zip(declared, listed):
             meta = field.metadata
             assert part.split(" ", 1)[1] in get_solver(name).Params.describe()[field.name], (name, part)
             assert meta["high"] is not None

@@ -56,19 +56,38 @@ DEFAULT_SEED = 0
 # (tests/test_startup.py checks them against beekin.solver_names()).
 SOLVER_NAMES = ("abc", "analytic", "ga", "hs", "hybrid", "mabc", "pso")
 PARAMETER_RANGES = {  # solver -> its --param names and ranges (checked against the solvers by tests/test_startup.py)
-    'abc': 'sn [2, 100000], np [1, 100000], mcn [1, 1e+07], limit [0, 1e+07], stop_tol [0, 1000000], max_nfev [1, 1e+10]',
-    'analytic': '',
-    'ga': 'pop_size [2, 100000], generations [1, 1e+07], p_cross [0, 1], eta_c [0, 1000], p_mut [0, 1], eta_m [0, 1000], max_nfev [1, 1e+10], stop_tol [0, 1000000]',
-    'hs': 'hms [1, 100000], improvisations [1, 1e+09], hmcr [0, 1], par [0, 1], bw_frac [0, 10], max_nfev [1, 1e+10], stop_tol [0, 1000000]',
-    'hybrid': 'sn [2, 100000], np [0, 100000], cycles [0, 1e+07], limit [0, 1e+07], mr [0, 1], sf (0, 100], lm_iters [1, 100000], lam0 (0, 1000000], max_step (0, 1000000], max_nfev [1, 1e+10], max_starts [1, 1e+07], polish_iters [0, 100000], central_starts [0, 100000]',
-    'mabc': 'sn [2, 100000], np [1, 100000], mcn [1, 1e+07], limit [0, 1e+07], stop_tol [0, 1000000], mr [0, 1], sf (0, 100], sf_window [1, 1e+07]',
-    'pso': 'n_particles [2, 100000], iterations [1, 1e+07], w [0, 10], c1 [0, 10], c2 [0, 10], vmax_frac (0, 10], max_nfev [1, 1e+10], stop_tol [0, 1000000]',
+    'abc': (
+        'sn [2, 100000]', 'np [1, 100000]', 'mcn [1, 1e+07]', 'limit [0, 1e+07]', 'stop_tol [0, 1000000]',
+        'max_nfev [1, 1e+10]',
+    ),
+    'analytic': (),
+    'ga': (
+        'pop_size [2, 100000]', 'generations [1, 1e+07]', 'p_cross [0, 1]', 'eta_c [0, 1000]', 'p_mut [0, 1]',
+        'eta_m [0, 1000]', 'max_nfev [1, 1e+10]', 'stop_tol [0, 1000000]',
+    ),
+    'hs': (
+        'hms [1, 100000]', 'improvisations [1, 1e+09]', 'hmcr [0, 1]', 'par [0, 1]', 'bw_frac [0, 10]',
+        'max_nfev [1, 1e+10]', 'stop_tol [0, 1000000]',
+    ),
+    'hybrid': (
+        'sn [2, 100000]', 'np [0, 100000]', 'cycles [0, 1e+07]', 'limit [0, 1e+07]', 'mr [0, 1]', 'sf (0, 100]',
+        'lm_iters [1, 100000]', 'lam0 (0, 1000000]', 'max_step (0, 1000000]', 'max_nfev [1, 1e+10]',
+        'max_starts [1, 1e+07]', 'polish_iters [0, 100000]', 'central_starts [0, 100000]',
+    ),
+    'mabc': (
+        'sn [2, 100000]', 'np [1, 100000]', 'mcn [1, 1e+07]', 'limit [0, 1e+07]', 'stop_tol [0, 1000000]',
+        'mr [0, 1]', 'sf (0, 100]', 'sf_window [1, 1e+07]',
+    ),
+    'pso': (
+        'n_particles [2, 100000]', 'iterations [1, 1e+07]', 'w [0, 10]', 'c1 [0, 10]', 'c2 [0, 10]',
+        'vmax_frac (0, 10]', 'max_nfev [1, 1e+10]', 'stop_tol [0, 1000000]',
+    ),
 }
 
 
 def parameter_help(example: str = "mcn=300") -> str:
     """The --param help: every solver's parameters with their ranges (and time_limit, in (0, 1e6] s)."""
-    listed = "; ".join(f"{name}: {text}" for name, text in PARAMETER_RANGES.items() if text)
+    listed = "; ".join(f"{name}: {', '.join(ranges)}" for name, ranges in PARAMETER_RANGES.items() if ranges)
     return (f"solver hyper-parameter, repeatable (e.g. {example}); every solver takes time_limit (0, 1e+06] s; "
             f"{listed}").replace("%", "%%")
 
