@@ -167,13 +167,20 @@ class IK:
         return self._solver.solve_target(self.prepared(rotation is not None), position, rotation, x0, seed)
 
     def solve_all(self, target=None, orientation=None, *, pose=None, rpy=None, rotvec=None,
-                  quat_order: str | None = None, x0=None, seed=None, **options):
+                  quat_order: str | None = None, x0=None, seed=None, max_solutions: int | None = None,
+                  distinct_tol: float = 1e-3, attempts: int | None = None, patience: int | None = None,
+                  starts: int | None = None, joint_weights=None, copies: bool = False,
+                  collision_free_only: bool = False, free_joint: int | None = None, samples: int = 64):
         """Every distinct solution (branch) of one target -> beekin.Solutions; the target as for
-        `solve`; options: max_solutions, distinct_tol, attempts, patience, starts, joint_weights,
-        copies, collision_free_only, free_joint, samples (see beekin.solve_all)."""
+        `solve`. max_solutions: at most this many; distinct_tol [rad or m]: branches closer than this
+        are one; attempts, patience, starts: the searches' budgets; x0 / joint_weights: order by
+        weighted joint distance to x0 (the IK's q_ref first); copies: every in-limit 2 pi copy as its
+        own entry; collision_free_only; free_joint, samples: a 7-joint arm's self-motion sampled
+        (see beekin.solve_all for each in full)."""
         position, rotation = targets.one_target(target, orientation, pose=pose, rpy=rpy, rotvec=rotvec,
                                                 quat_order=quat_order)
-        return solutions(self, position, rotation, x0=x0, seed=seed, **options)
+        return solutions(self, position, rotation, x0, seed, max_solutions, distinct_tol, attempts, patience, starts,
+                         joint_weights, copies, collision_free_only, free_joint, samples)
 
     def solve_batch(self, targets_=None, orientations=None, *, poses=None, rpy=None, rotvec=None,
                     quat_order: str | None = None, **options):

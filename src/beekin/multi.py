@@ -86,7 +86,7 @@ def _order(robot, qs: np.ndarray, ref, weights) -> np.ndarray:
     return np.argsort(np.sqrt(((weights * d) ** 2).sum(axis=1)), kind="stable")
 
 
-def solutions(ik, position: np.ndarray, rotation: np.ndarray | None, *, x0=None, seed=None,
+def solutions(ik, position: np.ndarray, rotation: np.ndarray | None, x0=None, seed=None,
               max_solutions: int | None = None, distinct_tol: float = 1e-3, attempts: int | None = None,
               patience: int | None = None, starts: int | None = None, joint_weights=None, copies: bool = False,
               collision_free_only: bool = False, free_joint: int | None = None, samples: int = 64) -> Solutions:
