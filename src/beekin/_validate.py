@@ -43,6 +43,7 @@ __all__ = [
     "as_rotation_matrix", "as_rotation_matrices", "quaternion_to_matrix", "quaternions_to_matrices",
     "rpy_to_matrix", "as_orientation", "as_orientations", "quaternion_norm_defects",
     "QUATERNION_ORDERS", "as_quat_order", "rotvec_to_matrix", "as_pose", "as_target", "as_targets",
+    "float_array", "one_orientation",
 ]
 
 
@@ -114,7 +115,7 @@ def as_count(value, name: str, *, optional: bool = False, error: type[Exception]
 
 
 # ------------------------------------------------------------------------------------- arrays
-def _float_array(value, what: str) -> np.ndarray:
+def float_array(value, what: str) -> np.ndarray:
     """value as a float64 array (no copy when it is one), refusing what is not real numbers with
     one InvalidInputError: strings, ragged lists, objects, complex numbers (their imaginary part
     would be dropped) and masked arrays with a masked entry (the mask would be ignored)."""
@@ -168,7 +169,7 @@ def _check_coordinates(arr: np.ndarray, what: str, rows: bool) -> None:
 
 def as_position(value, name: str = "target position") -> np.ndarray:
     """A point [m]: three finite numbers (x, y, z), each within MAX_POSITION -> (3,) float64."""
-    arr = _float_array(value, f"{name} (x, y, z) [m]")
+    arr = float_array(value, f"{name} (x, y, z) [m]")
     if arr.shape != (3,):
         raise InvalidInputError(f"{name} must be 3 numbers (x, y, z) in metres; got shape {arr.shape}")
     _check_coordinates(arr, name, rows=False)
@@ -177,7 +178,7 @@ def as_position(value, name: str = "target position") -> np.ndarray:
 
 def as_positions(value, name: str = "positions") -> np.ndarray:
     """Stacked points [m]: shape (m, 3), m >= 1, finite, within MAX_POSITION -> (m, 3) float64."""
-    arr = _float_array(value, f"{name} (m, 3) [m]")
+    arr = float_array(value, f"{name} (m, 3) [m]")
     if arr.ndim != 2 or arr.shape[1] != 3 or arr.shape[0] == 0:
         raise InvalidInputError(f"{name} must have shape (m, 3) with m >= 1; got {arr.shape}")
     _check_coordinates(arr, name, rows=True)
@@ -189,7 +190,7 @@ def as_joint_vector(robot, value, name: str = "q", *, optional: bool = False):
     (None passes when optional)."""
     if value is None and optional:
         return None
-    arr = _float_array(value, f"{name} ({robot.dof} joint values)")
+    arr = float_array(value, f"{name} ({robot.dof} joint values)")
     if arr.shape != (robot.dof,):
         raise InvalidInputError(f"{name} must have {robot.dof} values for {robot.name}; got shape {arr.shape}")
     if not math.isfinite(arr.sum()) and not np.all(np.isfinite(arr)):  # (a finite sum: every value finite)
@@ -257,7 +258,7 @@ def _finite_array(value, what: str, shape: tuple, form: str | None = None) -> np
     name `what` (a stack's first bad row) and, where value is not numbers, `form` (default the shape)."""
     stacked = shape[0] is None
     text = _shape_text(shape)
-    arr = _float_array(value, f"{what} {form or text}")
+    arr = float_array(value, f"{what} {form or text}")
     if (arr.shape[1:] != shape[1:] or arr.ndim != len(shape)) if stacked else arr.shape != shape:
         raise InvalidInputError(f"{what} must have shape {text}; got shape {arr.shape}")
     _finite(arr, what, stacked=stacked)
@@ -312,7 +313,7 @@ def as_orientation(value, form: str | None = None, what: str = "orientation") ->
         arr = None
     else:
         try:
-            arr = _float_array(value, what)
+            arr = float_array(value, what)
         except InvalidInputError:
             arr = None
     if arr is None:
@@ -342,7 +343,7 @@ def as_orientations(value, count: int, what: str = "orientations") -> np.ndarray
     or None, under the orientation rule; an error names the first bad row (0-based)."""
     if value is None:
         return None
-    arr = _float_array(value, f"{what} ((m, 3, 3) matrices or (m, 4) quaternions)")
+    arr = float_array(value, f"{what} ((m, 3, 3) matrices or (m, 4) quaternions)")
     if not ((arr.ndim == 3 and arr.shape[1:] == (3, 3)) or (arr.ndim == 2 and arr.shape[1] == 4)):
         raise InvalidInputError(f"{what} must be (m, 3, 3) rotation matrices or (m, 4) quaternions (w, x, y, z); "
                                 f"got shape {arr.shape}")
@@ -419,7 +420,7 @@ _AMBIGUOUS = ("is 3 numbers, which could be roll-pitch-yaw or a rotation vector:
               "yaw) or rotvec=(rx, ry, rz) [rad] instead")
 
 
-def _one_orientation(orientation, rpy, rotvec, quat_order: str | None, what: str) -> np.ndarray | None:
+def one_orientation(orientation, rpy, rotvec, quat_order: str | None, what: str) -> np.ndarray | None:
     if orientation is None and rpy is None and rotvec is None:
         return None
     given = [k for k, v in (("orientation", orientation), ("rpy", rpy), ("rotvec", rotvec)) if v is not None]
@@ -433,7 +434,7 @@ def _one_orientation(orientation, rpy, rotvec, quat_order: str | None, what: str
         return None
     arr = None if isinstance(orientation, (str, bytes)) else orientation
     try:
-        arr = None if arr is None else _float_array(arr, what)
+        arr = None if arr is None else float_array(arr, what)
     except InvalidInputError:
         arr = None
     if arr is not None and arr.shape == (3,):
@@ -470,7 +471,7 @@ def as_target(position, orientation=None, *, pose=None, rpy=None, rotvec=None, q
         return as_pose(pose)
     if position is None:
         raise InvalidInputError("no target: give a position (3,) [m] or a (4, 4) pose")
-    return as_position(position), _one_orientation(orientation, rpy, rotvec, quat_order, what)
+    return as_position(position), one_orientation(orientation, rpy, rotvec, quat_order, what)
 
 
 def as_targets(positions, orientations=None, *, poses=None, rpy=None, rotvec=None,
@@ -488,7 +489,7 @@ def as_targets(positions, orientations=None, *, poses=None, rpy=None, rotvec=Non
     if poses is not None:
         if positions is not None or any(v is not None for v in (orientations, rpy, rotvec)):
             raise InvalidInputError("(m, 4, 4) poses carry position and orientation; give nothing else")
-        arr = _float_array(poses, "poses (m, 4, 4)")
+        arr = float_array(poses, "poses (m, 4, 4)")
         if arr.ndim != 3 or arr.shape[1:] != (4, 4) or len(arr) == 0:
             raise InvalidInputError(f"poses must have shape (m, 4, 4) with m >= 1; got {arr.shape}")
         _finite(arr, "poses", stacked=True)
@@ -505,7 +506,7 @@ def as_targets(positions, orientations=None, *, poses=None, rpy=None, rotvec=Non
     for name, value, convert in (("rpy", rpy, "xyz"), ("rotvec", rotvec, None)):
         if value is None:
             continue
-        arr = _float_array(value, f"{name} (m, 3) [rad]")
+        arr = float_array(value, f"{name} (m, 3) [rad]")
         if arr.ndim != 2 or arr.shape[1] != 3:
             raise InvalidInputError(f"{name} must have shape (m, 3) [rad]; got shape {arr.shape}")
         if len(arr) != m:
@@ -520,7 +521,7 @@ def as_targets(positions, orientations=None, *, poses=None, rpy=None, rotvec=Non
         if len(shape) == 2 and shape[1] == 4:
             if quat_order is None:
                 raise InvalidInputError(f"orientations of shape {tuple(shape)} are quaternions: {QUAT_ORDER_NEEDED}")
-            orientations = _wxyz(_float_array(orientations, "orientations (m, 4)"), quat_order)
+            orientations = _wxyz(float_array(orientations, "orientations (m, 4)"), quat_order)
         elif quat_order is not None:
             as_quat_order(quat_order)
     return positions, as_orientations(orientations, m)

@@ -40,10 +40,10 @@ def _orientation(orientation, rpy, rotvec, quat_order) -> np.ndarray | None:
             raise InvalidInputError("orientation is a stack of Rotations; one target takes one")
         orientation = orientation.as_matrix()
     if orientation is not None and rpy is None and rotvec is None:
-        arr = _validate._float_array(orientation, "orientation")
+        arr = _validate.float_array(orientation, "orientation")
         if arr.shape == (3, 3):
             return arr
-    return _validate._one_orientation(orientation, rpy, rotvec, quat_order, "orientation")
+    return _validate.one_orientation(orientation, rpy, rotvec, quat_order, "orientation")
 
 
 def _checked(position: np.ndarray, rotation: np.ndarray | None, what: str) -> tuple[np.ndarray, np.ndarray | None]:
@@ -76,7 +76,7 @@ def one_target(position, orientation=None, *, pose=None, rpy=None, rotvec=None,
     if type(position) is tuple and len(position) == 2 and orientation is None:
         position, orientation = position  # a (position, orientation) pair
     if pose is None and position is not None:
-        arr = _validate._float_array(position, "target position (x, y, z) [m]")
+        arr = _validate.float_array(position, "target position (x, y, z) [m]")
         if arr.shape != (4, 4):
             return _checked(arr, _orientation(orientation, rpy, rotvec, quat_order), "")
         pose, position = arr, None  # a (4, 4) pose given as the position
@@ -86,7 +86,7 @@ def one_target(position, orientation=None, *, pose=None, rpy=None, rotvec=None,
         raise InvalidInputError("give the target as a position or as a (4, 4) pose, not both")
     if orientation is not None or rpy is not None or rotvec is not None:
         raise InvalidInputError("a (4, 4) pose carries its orientation; do not also give orientation, rpy or rotvec")
-    arr = _validate._float_array(pose, "pose")
+    arr = _validate.float_array(pose, "pose")
     if arr.shape != (4, 4) or arr[3].tolist() != _LAST_ROW:
         return _validate.as_pose(arr)  # the rule: a last row within 1e-9 of (0, 0, 0, 1), or the error
     return _checked(arr[:3, 3], arr[:3, :3], "pose")
@@ -103,8 +103,8 @@ def stacked_targets(positions, orientations=None, **kinds) -> tuple[np.ndarray, 
         orientations = orientations.as_matrix().reshape(-1, 3, 3)
     if (orientations is not None and all(kinds.get(k) is None for k in ("poses", "rpy", "rotvec"))
             and not (isinstance(positions, np.ndarray) and positions.ndim == 3)):
-        pos = _validate._float_array(positions, "positions (m, 3) [m]")
-        rot = _validate._float_array(orientations, "orientations")
+        pos = _validate.float_array(positions, "positions (m, 3) [m]")
+        rot = _validate.float_array(orientations, "orientations")
         if (pos.ndim == 2 and pos.shape[1:] == (3,) and len(pos) >= 1 and rot.shape == (len(pos), 3, 3)):
             pos = np.ascontiguousarray(pos)
             rot = np.ascontiguousarray(rot)
