@@ -20,7 +20,7 @@ LAYERS = [
     ["beekin.scene"],
     ["beekin.problem", "beekin.result", "beekin.targets"],
     ["beekin.solvers"],
-    ["beekin.multi", "beekin.batch", "beekin.path", "beekin.targets_io"],
+    ["beekin.multi", "beekin.batch", "beekin.path", "beekin.planning", "beekin.targets_io"],
     ["beekin.ik"],
     ["beekin.api"],
     ["beekin.stats", "beekin.plotting", "beekin.viewer"],

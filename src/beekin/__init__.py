@@ -13,6 +13,7 @@ from ._version import __version__
 _EXPORTS = {
     "IK": "ik",
     "solve": "api", "solve_all": "api", "solve_batch": "api", "solve_path": "api", "solve_all_batch": "api",
+    "plan_path": "api", "PathPlan": "planning",
     "BatchResult": "batch",
     "PathResult": "path",
     "BeekinError": "exceptions", "InvalidInputError": "exceptions", "InvalidParameterError": "exceptions",
@@ -34,6 +35,7 @@ __all__ = [
     "robot_names", "get_solver", "solver_names", "BeekinError", "InvalidInputError",
     "InvalidParameterError", "RobotModelError", "UnknownNameError", "__version__",
     "load_urdf", "load_mjcf", "MissingExtraError", "solve_all_batch", "SolutionTable",
+    "plan_path", "PathPlan",
 ]
 
 
@@ -52,7 +54,7 @@ def __dir__() -> list[str]:
 
 
 if TYPE_CHECKING:  # what static tools (and the layer test) see: the same names, imported eagerly
-    from .api import solve, solve_all, solve_all_batch, solve_batch, solve_path
+    from .api import plan_path, solve, solve_all, solve_all_batch, solve_batch, solve_path
     from .batch import BatchResult
     from .exceptions import (BeekinError, InvalidInputError, InvalidParameterError, MissingExtraError,
                              RobotModelError, UnknownNameError)
@@ -60,6 +62,7 @@ if TYPE_CHECKING:  # what static tools (and the layer test) see: the same names,
     from .kinematics import fk, fk_batch
     from .multi import SolutionTable, Solutions
     from .path import PathResult
+    from .planning import PathPlan
     from .problem import IKProblem
     from .result import IKResult, Status
     from .robot import Robot, from_dh, load_mjcf, load_robot, load_urdf, robot_names

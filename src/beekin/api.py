@@ -205,6 +205,29 @@ def solve_path(robot, positions=None, orientations=None, *, poses=None, rpy=None
         max_step=max_step, seed=seed, seed_offset=seed_offset)
 
 
+def plan_path(robot, positions=None, orientations=None, *, poses=None, rpy=None, rotvec=None,
+              quat_order: str | None = None, q0=None, times=None, max_joint_speed=None, max_step=None, weights=None,
+              check_depth: int = 2, singular_tol: float = 1e-3, free_joint: int | None = None, samples: int = 32,
+              solver: str = "hybrid", seed=0, tol: float = 1e-6, rot_tol: float = 1e-6, tool=None,
+              orientation_weight: float = 0.1, position_weight: float = 1.0, **params):
+    """Plan a path of poses across every solution -> beekin.planning.PathPlan (targets as solve_path).
+
+    Every pose's solutions (the closed form's branches, solve_all's searches, or for a 7-joint arm
+    `samples` values of its free joint `free_joint`, by default one whose locked chain has a closed
+    form), with their in-limit 2 pi copies, and the path through them with the fewest switches
+    (steps above the bound), then the least travel sum_j weights_j |dq_j| [rad or m]. The bound of a
+    step: max_step [rad or m] (a number or (n,)), and/or max_joint_speed (n,) [rad/s] times the step's
+    duration from times (m,) [s]; none: every step allowed. q0 (n,): where the arm starts (its step to
+    pose 0 bounded as the first step). Each chosen step within its bound is bisected `check_depth`
+    levels (interpolated poses solved warm-started; a pair that does not join counts as a switch and
+    the path is planned again); poses with sigma_min of the Jacobian below singular_tol are flagged.
+    """
+    return cached(robot, solver, tol, rot_tol, orientation_weight, position_weight, tool, params=params).plan_path(
+        positions, orientations, poses=poses, rpy=rpy, rotvec=rotvec, quat_order=quat_order, q0=q0, times=times,
+        max_joint_speed=max_joint_speed, max_step=max_step, weights=weights, check_depth=check_depth,
+        singular_tol=singular_tol, free_joint=free_joint, samples=samples, seed=seed)
+
+
 _IK_OPTIONS = ("q_ref", "posture_weight", "limit_margin_weight", "scene", "self_collision", "geometry")
 _SOLVE_ALL_OPTIONS = ("x0", "max_solutions", "distinct_tol", "attempts", "patience", "starts", "joint_weights",
                       "copies", "collision_free_only", "free_joint", "samples")

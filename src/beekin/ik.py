@@ -196,6 +196,17 @@ class IK:
         return run_path(self, targets_, orientations, poses=poses, rpy=rpy, rotvec=rotvec, quat_order=quat_order,
                         **options)
 
+    def plan_path(self, targets_=None, orientations=None, *, poses=None, rpy=None, rotvec=None,
+                  quat_order: str | None = None, q0=None, times=None, max_joint_speed=None, max_step=None,
+                  weights=None, **options):
+        """A path of poses planned across every solution -> beekin.planning.PathPlan (see
+        beekin.plan_path for the options: q0, times, max_joint_speed, max_step, weights,
+        check_depth, singular_tol, free_joint, samples, seed)."""
+        from .planning import plan
+
+        return plan(self, targets_, orientations, poses=poses, rpy=rpy, rotvec=rotvec, quat_order=quat_order, q0=q0,
+                    times=times, max_joint_speed=max_joint_speed, max_step=max_step, weights=weights, **options)
+
     def fk(self, q) -> np.ndarray:
         """The tool frame's pose (4, 4) [m] at q (n,) [rad or m] (the tool point is not applied)."""
         return _fk(self._robot, q)

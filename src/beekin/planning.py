@@ -1,0 +1,558 @@
+"""Paths planned across every solution: beekin.IK.plan_path.
+
+Every pose of the path gets every solution (the closed form's branches where the arm has one, in
+one compiled call for the whole path; solve_all's searches otherwise; for a 7-joint arm, samples of
+its self-motion on one free-joint grid shared by every pose), each expanded into its in-limit 2 pi
+copies of the joints whose limits span more than a turn. These are the layers of a graph; a
+dynamic programme finds the path through it that has, first, the fewest branch switches (steps
+above the per-step bound) and, among those, the least weighted joint travel sum_j w_j |dq_j|.
+
+The graph is never built pair by pair. Two nodes differ by a branch pair (base solution a at one
+pose, b at the next) and by their 2 pi copies; a step of less than a turn in every turn joint joins
+copy k of a only to the copy of b shifted by the pair's whole-turn offset, with the same travel as
+the two bases' wrapped difference. So each layer step costs a (bases x bases) matrix and one lookup
+per node and base; only nodes with no such continuation at the best switch count look at every
+node before them (the switch candidates). The search is exact for bounds below a half turn in the
+turn joints; with a larger bound or none, a step between copies takes the nearest copy unless it is
+outside the limits.
+
+Continuity is checked, not assumed: each step of the chosen path that is within its bound is
+bisected (`check_depth` levels: the interpolated pose, position linear and rotation geodesic, solved
+warm-started from the configuration before it); a sub-step above the step's bound, or an
+interpolated pose not solved, rejects the pair, which then counts as a switch, and the path is
+planned again, until the chosen path's every step is checked.
+"""
+
+from __future__ import annotations
+
+import csv
+import math
+import time
+from dataclasses import dataclass
+
+import numpy as np
+
+from . import _validate
+from .exceptions import InvalidInputError, RobotModelError
+from .kinematics.decompose import turn_joints
+from .kinematics.jacobian import jacobian
+from .solvers.base import get_solver
+from .targets import stacked_targets
+
+TWO_PI = 2.0 * math.pi
+SINGULAR_TOL = 1e-3  # smallest singular value of the task Jacobian [m/rad, rad/rad] below which a pose is flagged
+MAX_REPLANS = 20  # plans at most, each after rejecting the chosen path's newly failed pairs
+_COPY_RANGE = 3  # a turn joint's copy offsets k in [-3, 3] (limits up to six turns wide)
+
+
+@dataclass(frozen=True)
+class Switch:
+    """One discontinuity of a plan: the step into pose `index` (from pose index - 1, or from q0 for
+    index 0); joints: the joints whose change exceeds the bound (empty when the step is within the
+    bound but its bisection failed); size: the largest joint change [rad or m]; reason: "bound" or
+    "not continuous" (an interpolated pose between the two could not be joined)."""
+
+    index: int
+    joints: tuple
+    size: float
+    reason: str
+
+
+@dataclass(frozen=True, eq=False)
+class PathPlan:
+    """A planned joint path for m poses.
+
+    Attributes:
+        q: (m, n) joint vectors [rad or m] (continuous joints unwrapped along the path; NaN rows for
+            unreachable poses); steps: (m - 1,) largest joint change between consecutive poses
+            [rad or m]; bound: (m - 1, n) the per-step, per-joint bound [rad or m], or None without
+            one; switches: list of Switch, every discontinuity; singular: (m,) bool, poses whose
+            smallest singular value of the task Jacobian, sigma_min (m,), is below singular_tol;
+            travel: total weighted joint travel sum_i sum_j w_j |dq_ij| [rad or m]; success: True
+            when every pose is reached and no step switches; unreachable: pose indices without a
+            solution; solutions: (m,) nodes (solutions with their 2 pi copies) per pose; checked /
+            rejected: pairs bisected / found discontinuous; plans: dynamic programmes run;
+            time_s: wall time [s]; joint_names, robot, solver: names; message: one sentence.
+    """
+
+    q: np.ndarray
+    steps: np.ndarray
+    bound: np.ndarray | None
+    switches: list
+    singular: np.ndarray
+    sigma_min: np.ndarray
+    travel: float
+    success: bool
+    unreachable: tuple
+    solutions: np.ndarray
+    checked: int
+    rejected: int
+    plans: int
+    time_s: float
+    joint_names: tuple
+    robot: str
+    solver: str
+    message: str
+
+    @property
+    def switch_indices(self) -> list:
+        """The pose index of every switch."""
+        return [s.index for s in self.switches]
+
+    def columns(self) -> dict:
+        """The plan as named columns: pose, one per joint, step (into this pose, 0 for pose 0),
+        switch (bool), singular (bool), sigma_min."""
+        m = len(self.q)
+        step = np.zeros(m)
+        step[1:] = self.steps
+        switch = np.zeros(m, dtype=bool)
+        switch[[s.index for s in self.switches]] = True
+        cols = {"pose": np.arange(m)}
+        cols.update({name: self.q[:, j] for j, name in enumerate(self.joint_names)})
+        cols.update({"step": step, "switch": switch, "singular": self.singular, "sigma_min": self.sigma_min})
+        return cols
+
+    def to_frame(self):
+        """A pandas DataFrame of `columns` (pandas: the `tables` extra)."""
+        from ._optional import require
+
+        return require("pandas", "PathPlan.to_frame").DataFrame(self.columns())
+
+    def to_csv(self, path) -> None:
+        """Write `columns` as CSV with a header row (joint values [rad or m])."""
+        cols = self.columns()
+        with open(path, "w", newline="") as handle:
+            writer = csv.writer(handle)
+            writer.writerow(list(cols))
+            for row in zip(*cols.values()):
+                writer.writerow([repr(float(v)) if isinstance(v, (float, np.floating)) else int(v) for v in row])
+
+
+# -------------------------------------------------------------------------------- validation
+def step_bounds(robot, m: int, times, max_joint_speed, max_step) -> np.ndarray | None:
+    """(m - 1, n) per-step, per-joint bound [rad or m] from max_step (a number or (n,)) and/or
+    max_joint_speed (a number or (n,)) [rad/s or m/s] with times (m,) [s]; None without either."""
+    n = robot.dof
+    bounds = []
+    if max_step is not None:
+        bounds.append(np.broadcast_to(_positive_vector(max_step, n, "max_step [rad or m]"), (max(m - 1, 0), n)))
+    if times is not None:
+        t = _validate.float_array(times, "times (m,) [s]")
+        if t.ndim != 1 or len(t) != m:
+            raise InvalidInputError(f"times must have one entry per pose ({m}); got shape {t.shape}")
+        if not np.all(np.isfinite(t)):
+            raise InvalidInputError("times must be finite numbers [s]; got NaN or inf")
+        if m > 1 and not np.all(np.diff(t) > 0):
+            i = int(np.flatnonzero(np.diff(t) <= 0)[0])
+            raise InvalidInputError(f"times must be strictly increasing; times[{i + 1}] = {t[i + 1]!r} "
+                                    f"<= times[{i}] = {t[i]!r}")
+        if max_joint_speed is None:
+            raise InvalidInputError("times bound the steps only with max_joint_speed (n,) [rad/s]; give it, or drop times")
+    if max_joint_speed is not None:
+        if times is None:
+            raise InvalidInputError("max_joint_speed needs times (m,) [s], the time of every pose")
+        speed = _positive_vector(max_joint_speed, n, "max_joint_speed [rad/s or m/s]")
+        bounds.append(np.diff(t)[:, None] * speed[None, :])
+    if not bounds:
+        return None
+    return np.ascontiguousarray(np.minimum.reduce(bounds) if len(bounds) > 1 else bounds[0], dtype=float)
+
+
+def _positive_vector(value, n: int, name: str) -> np.ndarray:
+    """A number or (n,) of finite numbers > 0 -> (n,) float64."""
+    arr = _validate.float_array(value, name)
+    if arr.ndim == 0:
+        arr = np.full(n, float(arr))
+    if arr.shape != (n,):
+        raise InvalidInputError(f"{name} must be a number or {n} numbers (one per joint); got shape {arr.shape}")
+    if not np.all(np.isfinite(arr)):
+        raise InvalidInputError(f"{name} must be finite; got {value!r}")
+    if np.any(arr == 0):
+        raise InvalidInputError(f"{name} must be > 0: a bound of 0 allows no motion at all; got {value!r}")
+    if np.any(arr < 0):
+        raise InvalidInputError(f"{name} must be > 0 (a bound, not a signed value); got {value!r}")
+    return np.array(arr, dtype=float)
+
+
+def _weights(robot, weights) -> np.ndarray:
+    if weights is None:
+        return np.ones(robot.dof)
+    w = _validate.as_joint_vector(robot, weights, "weights")
+    if np.any(w < 0):
+        raise InvalidInputError(f"weights must be >= 0; got {w.tolist()}")
+    return w
+
+
+# -------------------------------------------------------------------------------- the layers
+def solution_layers(ik, positions: np.ndarray, rotations: np.ndarray | None, *, free_joint=None, samples: int = 32,
+                    seed=0) -> tuple[list, str]:
+    """Every solution of every pose -> (one (k_i, n) array [rad or m] per pose, where from): the
+    closed form's branches in one compiled call where the arm has one (a full pose, no collision
+    checks), a 7-joint arm's self-motion sampled on joint `free_joint`'s grid of `samples` values,
+    or solve_all's searches; only solutions meeting the IK's tolerances are kept."""
+    template = ik.problem_at(positions[0], None if rotations is None else rotations[0])
+    robot = template.robot
+    if rotations is not None and not template.checks_collisions and template.record.secondary is None:
+        closed = get_solver("analytic")()
+        try:
+            listed = closed.batches_branches(template)
+        except RobotModelError:  # no closed form for this arm
+            listed = False
+        if listed:
+            row, _branch, q, pe, re, _fun, _copies, _found = closed.all_batch(template, positions, rotations)
+            ok = (pe <= template.tol) & (re <= template.rot_tol)
+            row, q = row[ok], q[ok]
+            cuts = np.searchsorted(row, np.arange(1, len(positions)))
+            return np.split(q, cuts), "closed form"
+    options = {"seed": seed}
+    where = "solve_all"
+    if robot.dof == 7 and rotations is not None:
+        options.update(free_joint=redundant_joint(robot) if free_joint is None else free_joint, samples=samples)
+        where = f"self-motion samples (joint {options['free_joint']}, {samples} values)"
+    layers = []
+    for i in range(len(positions)):
+        found = ik.solve_all(positions[i], None if rotations is None else rotations[i], **options)
+        qs = [r.q for r in found if r.success]
+        layers.append(np.array(qs, dtype=float).reshape(-1, robot.dof))
+    return layers, where
+
+
+def redundant_joint(robot) -> int:
+    """The free joint of a 7-joint arm: the first (last to first) whose locked 6-joint chain has a
+    closed form at its range's middle (the Panda: joint 6, 0-based; the iiwa: joint 2), else the last."""
+    from .kinematics.decompose import decompose_frames, joint_frames
+    from .solvers.redundant import locked_frames
+
+    frames, tool = joint_frames(robot)
+    for k in range(robot.dof - 1, -1, -1):
+        value = 0.5 * (float(robot.lower[k]) + float(robot.upper[k]))
+        F, T = locked_frames(frames, tool, int(robot.joint_types[k]), k, value)
+        try:
+            decompose_frames(robot.name, F, T)
+        except RobotModelError:
+            continue
+        return k
+    return robot.dof - 1
+
+
+@dataclass
+class _Nodes:
+    """Every node of every layer: base solution index (N,), copy offsets (N, t) of the turn joints,
+    values (N, n) [rad or m], the layer's slice start (m + 1,), and the sorted lookup codes."""
+
+    base: np.ndarray
+    offsets: np.ndarray
+    q: np.ndarray
+    start: np.ndarray
+    codes: np.ndarray
+    order: np.ndarray
+
+
+def _expand(robot, bases: np.ndarray, base_start: np.ndarray) -> _Nodes:
+    """Every in-limit 2 pi copy of every base solution bases (B, n) (layer i's bases are
+    bases[base_start[i]:base_start[i + 1]]) as nodes."""
+    turn = np.flatnonzero(turn_joints(robot))
+    lo = np.asarray(robot.lower, dtype=float)
+    hi = np.asarray(robot.upper, dtype=float)
+    base = np.arange(len(bases))
+    offsets = np.zeros((len(bases), 0), dtype=np.int64)
+    ks = np.arange(-_COPY_RANGE, _COPY_RANGE + 1)
+    for j in turn:
+        values = bases[base, j][:, None] + TWO_PI * ks[None, :]
+        valid = (values >= lo[j] - 1e-12) & (values <= hi[j] + 1e-12)
+        node, k = np.nonzero(valid)
+        base = base[node]
+        offsets = np.column_stack([offsets[node], ks[k]])
+    q = bases[base].copy()
+    if len(turn):
+        q[:, turn] = np.clip(q[:, turn] + TWO_PI * offsets, lo[turn], hi[turn])
+    codes = _codes(base, offsets)
+    order = np.argsort(codes, kind="stable")
+    layer_of_base = np.repeat(np.arange(len(base_start) - 1), np.diff(base_start))
+    start = np.searchsorted(layer_of_base[base], np.arange(len(base_start)), side="left")
+    return _Nodes(base, offsets, q, start, codes[order], order)
+
+
+def _codes(base: np.ndarray, offsets: np.ndarray) -> np.ndarray:
+    """One int64 per (base, copy offsets) (offsets outside the copy range give -1)."""
+    radix = 2 * _COPY_RANGE + 1
+    code = base.astype(np.int64)
+    bad = np.zeros(base.shape, dtype=bool)
+    for j in range(offsets.shape[-1]):
+        k = offsets[..., j]
+        bad |= np.abs(k) > _COPY_RANGE
+        code = code * radix + (k + _COPY_RANGE)
+    return np.where(bad, -1, code)
+
+
+def _wrapped(robot, d: np.ndarray, turn: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(d with turn and continuous joints wrapped into [-pi, pi), whole turns taken off the turn joints)."""
+    cont = np.asarray(robot.continuous, dtype=bool)
+    wrap = turn | cont
+    turns = np.where(wrap, np.round(d / TWO_PI), 0.0)
+    return d - TWO_PI * turns, turns[..., turn].astype(np.int64)
+
+
+def _actual(robot, d: np.ndarray) -> np.ndarray:
+    """A joint difference d (..., n) as the arm moves it: continuous joints wrapped, others as they are."""
+    cont = np.asarray(robot.continuous, dtype=bool)
+    if cont.any():
+        d = np.where(cont, (d + math.pi) % TWO_PI - math.pi, d)
+    return d
+
+
+# -------------------------------------------------------------------------------- the programme
+def _programme(robot, nodes: _Nodes, bases: np.ndarray, base_start: np.ndarray, layers: list, bounds, weights,
+               q0, rejected: dict):
+    """The dynamic programme over the reachable layers `layers` (pose indices): the chosen node
+    per layer (len(layers),), lexicographic (switches, travel). bounds: per reachable step
+    (len(layers) - 1, n) or None; rejected: {step: set of (base a, base b)} pairs counted as switches."""
+    turn_mask = turn_joints(robot)
+    inf = np.inf
+    first = layers[0]
+    lo, hi = nodes.start[first], nodes.start[first + 1]
+    if q0 is None:
+        S = np.zeros(hi - lo)
+        C = np.zeros(hi - lo)
+    else:
+        d = np.abs(_actual(robot, nodes.q[lo:hi] - q0))
+        C = (d * weights).sum(axis=1)
+        S = (d > bounds[0]).any(axis=1).astype(float) if bounds is not None else np.zeros(hi - lo)
+    back = []
+    for step in range(1, len(layers)):
+        p_layer, c_layer = layers[step - 1], layers[step]
+        plo = nodes.start[p_layer]
+        clo, chi = nodes.start[c_layer], nodes.start[c_layer + 1]
+        blo_p, bhi_p = base_start[p_layer], base_start[p_layer + 1]
+        blo_c, bhi_c = base_start[c_layer], base_start[c_layer + 1]
+        bound = None if bounds is None else bounds[step - 1 + (q0 is not None)]
+        D = bases[blo_c:bhi_c][None, :, :] - bases[blo_p:bhi_p][:, None, :]  # (a, b, n)
+        Dw, shift = _wrapped(robot, D, turn_mask)
+        absd = np.abs(Dw)
+        cost_ab = (absd * weights).sum(axis=-1)
+        over_ab = (absd > bound).any(axis=-1) if bound is not None else np.zeros(cost_ab.shape, dtype=bool)
+        for a, b in rejected.get(step, ()):
+            over_ab[a - blo_p, b - blo_c] = True
+        # the translation candidates: node (b, k') continues node (a, k' + shift_ab)
+        b_local = nodes.base[clo:chi] - blo_c  # (Ns,)
+        pred_off = nodes.offsets[clo:chi][:, None, :] + shift[:, b_local, :].transpose(1, 0, 2)  # (Ns, a, t)
+        pred_base = np.broadcast_to(np.arange(blo_p, bhi_p)[None, :], pred_off.shape[:2])
+        query = _codes(pred_base, pred_off)
+        pos = np.searchsorted(nodes.codes, query)
+        pos = np.minimum(pos, len(nodes.codes) - 1)
+        found = (nodes.codes[pos] == query) & (query >= 0)
+        pred = np.where(found, nodes.order[pos], -1)  # global node index or -1
+        local = np.where(found, pred - plo, 0)
+        S_cand = np.where(found, S[local] + over_ab[:, b_local].T, inf)
+        C_cand = np.where(found, C[local] + cost_ab[:, b_local].T, inf)
+        S_new = S_cand.min(axis=1)
+        C_masked = np.where(S_cand == S_new[:, None], C_cand, inf)
+        pick = C_masked.argmin(axis=1)
+        C_new = C_masked[np.arange(len(pick)), pick]
+        arg = np.where(np.isfinite(S_new), local[np.arange(len(pick)), pick], -1)
+        # the switch candidates, for nodes without a continuation at the best switch count
+        best = S.min()
+        needy = np.flatnonzero(S_new >= best + 1)
+        if needy.size:
+            group = np.flatnonzero(S == best)
+            for chunk in np.array_split(needy, max(1, needy.size * group.size * robot.dof // 4_000_000 + 1)):
+                d = np.abs(_actual(robot, nodes.q[clo + chunk][:, None, :] - nodes.q[plo + group][None, :, :]))
+                cost = C[group][None, :] + (d * weights).sum(axis=-1)
+                over = (d > bound).any(axis=-1) if bound is not None else np.zeros(cost.shape, dtype=bool)
+                if rejected.get(step):
+                    pa = nodes.base[plo + group]
+                    cb = nodes.base[clo + chunk]
+                    for a, b in rejected[step]:
+                        over |= (cb[:, None] == b) & (pa[None, :] == a)
+                    over = over.astype(bool)
+                s_sw = best + over
+                s_min = s_sw.min(axis=1)
+                c_sw = np.where(s_sw == s_min[:, None], cost, inf)
+                g = c_sw.argmin(axis=1)
+                c_min = c_sw[np.arange(len(g)), g]
+                better = (s_min < S_new[chunk]) | ((s_min == S_new[chunk]) & (c_min < C_new[chunk]))
+                S_new[chunk[better]] = s_min[better]
+                C_new[chunk[better]] = c_min[better]
+                arg[chunk[better]] = group[g[better]]
+        back.append(arg)
+        S, C = S_new, C_new
+    end = np.flatnonzero(S == S.min())
+    node = int(end[np.argmin(C[end])])
+    chosen = [node]
+    for arg in reversed(back):
+        node = int(arg[node])
+        chosen.append(node)
+    chosen.reverse()
+    return np.array([nodes.start[layer] + c for layer, c in zip(layers, chosen)], dtype=np.int64)
+
+
+# -------------------------------------------------------------------------------- continuity
+def _interpolated(pa, Ra, pb, Rb, t: float):
+    """The pose a fraction t of the way from (pa (3,) [m], Ra (3, 3) or None) to (pb, Rb): position
+    linear, rotation along the geodesic."""
+    p = (1.0 - t) * pa + t * pb
+    if Ra is None:
+        return p, None
+    from scipy.spatial.transform import Rotation
+
+    rv = Rotation.from_matrix(Ra.T @ Rb).as_rotvec()
+    return p, Ra @ Rotation.from_rotvec(t * rv).as_matrix()
+
+
+def joined(ik, positions, rotations, i: int, j: int, qa, qb, bound, depth: int, closed_form: bool = False) -> bool:
+    """Whether qa (n,) at pose i and qb (n,) at pose j (consecutive reachable poses) join
+    continuously: the pose halfway between solved warm-started from the configuration before it
+    (ik.solve(x0=...); with closed_form, where that answer is not within reach, the closed form's
+    branches), each half within the step's bound (n,) [rad or m] (with no bound: within twice the
+    whole step), recursively `depth` levels (2 ** depth - 1 solves)."""
+    robot = ik.robot
+    turn_mask = turn_joints(robot)
+    pa, pb = positions[i], positions[j]
+    Ra = None if rotations is None else rotations[i]
+    Rb = None if rotations is None else rotations[j]
+
+    def apart(x, y):
+        return np.abs(_wrapped(robot, y - x, turn_mask)[0])
+
+    def check(ta, tb, xa, xb, level):
+        t = 0.5 * (ta + tb)
+        p, R = _interpolated(pa, Ra, pb, Rb, t)
+        cap = bound if bound is not None else 2.0 * apart(xa, xb).max() + 1e-6
+        result = ik.solve(p, R, x0=xa)
+        xm = result.q
+        if not result.success or np.any(apart(xa, xm) > cap) or np.any(apart(xm, xb) > cap):
+            if not closed_form:  # the warm start went elsewhere: the closed form's branch nearest xa, if any
+                return False
+            every = solution_layers(ik, p[None], None if R is None else R[None])[0][0]
+            fits = [x for x in every if not np.any(apart(xa, x) > cap) and not np.any(apart(x, xb) > cap)]
+            if not fits:
+                return False
+            xm = min(fits, key=lambda x: float(apart(xa, x).max()))
+        if level <= 1:
+            return True
+        return check(ta, t, xa, xm, level - 1) and check(t, tb, xm, xb, level - 1)
+
+    return check(0.0, 1.0, np.asarray(qa, dtype=float), np.asarray(qb, dtype=float), depth)
+
+
+# -------------------------------------------------------------------------------- the planner
+def plan(ik, positions=None, orientations=None, *, poses=None, rpy=None, rotvec=None, quat_order: str | None = None,
+         q0=None, times=None, max_joint_speed=None, max_step=None, weights=None, check_depth: int = 2,
+         singular_tol: float = SINGULAR_TOL, free_joint: int | None = None, samples: int = 32, seed=0) -> PathPlan:
+    """beekin.IK.plan_path: the path through every solution of m poses (see the module and
+    beekin.plan_path)."""
+    positions, rotations = stacked_targets(positions, orientations, poses=poses, rpy=rpy, rotvec=rotvec,
+                                           quat_order=quat_order)
+    robot = ik.robot
+    m, n = len(positions), robot.dof
+    bounds = step_bounds(robot, m, times, max_joint_speed, max_step)
+    w = _weights(robot, weights)
+    start_q = _validate.as_joint_vector(robot, q0, "q0", optional=True)
+    if isinstance(check_depth, bool) or not isinstance(check_depth, (int, np.integer)) or check_depth < 0:
+        raise InvalidInputError(f"check_depth must be an integer >= 0 (0: no continuity check); got {check_depth!r}")
+    singular_tol = _validate.as_positive(singular_tol, "singular_tol")
+    samples = _validate.as_count(samples, "samples", error=InvalidInputError)
+    clock = time.perf_counter()
+    per_pose, where = solution_layers(ik, positions, rotations, free_joint=free_joint, samples=samples, seed=seed)
+    counts = np.array([len(x) for x in per_pose])
+    layers = [int(i) for i in np.flatnonzero(counts > 0)]
+    unreachable = tuple(int(i) for i in np.flatnonzero(counts == 0))
+    q = np.full((m, n), np.nan)
+    switches: list = []
+    checked = rejected_count = plans = 0
+    node_counts = np.zeros(m, dtype=np.int64)
+    step_bound = None
+    if layers:
+        bases = np.concatenate([per_pose[i] for i in range(m)]) if m else np.empty((0, n))
+        base_start = np.concatenate([[0], np.cumsum(counts)])
+        nodes = _expand(robot, bases, base_start)
+        node_counts = np.diff(nodes.start)
+        # the bound of each step between reachable poses (a gap's steps added up), q0's step first
+        if bounds is not None:
+            sums = np.vstack([np.zeros((1, n)), np.cumsum(bounds, axis=0)])
+            step_bound = [sums[b] - sums[a] for a, b in zip(layers[:-1], layers[1:])]
+            if start_q is not None:
+                step_bound.insert(0, bounds[0] if m > 1 else np.full(n, np.inf) if max_step is None
+                                  else _positive_vector(max_step, n, "max_step"))
+            step_bound = np.array(step_bound).reshape(-1, n)
+        rejected: dict = {}
+        verdicts: dict = {}
+        while True:
+            plans += 1
+            chosen = _programme(robot, nodes, bases, base_start, layers, step_bound, w, start_q, rejected)
+            fresh = 0
+            if check_depth > 0 and plans <= MAX_REPLANS:
+                offset = start_q is not None
+                for s in range(1, len(layers)):
+                    a, b = chosen[s - 1], chosen[s]
+                    key = (s, int(nodes.base[a]), int(nodes.base[b]))
+                    bound = None if step_bound is None else step_bound[s - 1 + offset]
+                    d = np.abs(_actual(robot, nodes.q[b] - nodes.q[a]))
+                    if bound is not None and np.any(d > bound):
+                        continue  # a switch already
+                    if key not in verdicts:
+                        checked += 1
+                        verdicts[key] = joined(ik, positions, rotations, layers[s - 1], layers[s], nodes.q[a],
+                                               nodes.q[b], bound, int(check_depth), where == "closed form")
+                        if not verdicts[key]:
+                            rejected_count += 1
+                            rejected.setdefault(s, set()).add(key[1:])
+                            fresh += 1
+            if fresh == 0:
+                break
+        q[layers] = nodes.q[chosen]
+        cont = np.asarray(robot.continuous, dtype=bool)
+        if cont.any():  # unwrapped along the path (from q0's values when given)
+            rows = q[layers]
+            prev = start_q if start_q is not None else rows[0]
+            for r in range(len(rows)):
+                rows[r, cont] = prev[cont] + _actual(robot, rows[r] - prev)[cont]
+                prev = rows[r]
+            q[layers] = rows
+        offset = start_q is not None
+        if start_q is not None:
+            d = np.abs(q[layers[0]] - start_q)
+            over = np.flatnonzero(d > step_bound[0]) if step_bound is not None else np.array([], dtype=int)
+            if over.size:
+                switches.append(Switch(layers[0], tuple(int(x) for x in over), float(d.max()), "bound"))
+        for s in range(1, len(layers)):
+            a, b = chosen[s - 1], chosen[s]
+            d = np.abs(q[layers[s]] - q[layers[s - 1]])
+            over = (np.flatnonzero(d > step_bound[s - 1 + offset]) if step_bound is not None
+                    else np.array([], dtype=int))
+            if over.size:
+                switches.append(Switch(layers[s], tuple(int(x) for x in over), float(d.max()), "bound"))
+            elif verdicts.get((s, int(nodes.base[a]), int(nodes.base[b]))) is False:
+                switches.append(Switch(layers[s], (), float(d.max()), "not continuous"))
+    steps = np.abs(np.diff(q, axis=0)).max(axis=1) if m > 1 else np.zeros(0)
+    travel = float(np.nansum(np.abs(np.diff(q, axis=0)) * w))
+    if start_q is not None and layers:
+        travel += float((np.abs(q[layers[0]] - start_q) * w).sum())
+    sigma = _sigma_min(ik, q, rotations is not None)
+    singular = sigma < singular_tol
+    elapsed = time.perf_counter() - clock
+    success = not unreachable and not switches
+    if success:
+        message = f"{m} poses planned without a switch ({where}; {checked} steps bisected)"
+    else:
+        parts = []
+        if unreachable:
+            parts.append(f"{len(unreachable)} poses without a solution (first {unreachable[0]})")
+        if switches:
+            parts.append(f"{len(switches)} switches (first into pose {switches[0].index})")
+        message = "; ".join(parts) + f" ({where})"
+    return PathPlan(q, steps, bounds, switches, singular, sigma, travel, success, unreachable, node_counts, checked,
+                    rejected_count, plans, elapsed, tuple(robot.joint_names), robot.name, ik.options["solver"], message)
+
+
+def _sigma_min(ik, q: np.ndarray, full: bool) -> np.ndarray:
+    """(m,) smallest singular value of the task rows (6 for full poses, else 3) of the Jacobian at
+    each row of q (m, n) at the IK's tool point (NaN rows give inf)."""
+    robot = ik.robot
+    rows = 6 if full else 3
+    out = np.full(len(q), np.inf)
+    ok = np.flatnonzero(np.all(np.isfinite(q), axis=1))
+    if ok.size:
+        J = np.stack([jacobian(robot, q[i], ik.options["tool"])[:rows] for i in ok])
+        out[ok] = np.linalg.svd(J, compute_uv=False)[:, -1]
+    return out

@@ -1,0 +1,193 @@
+"""plan_path: paths planned across every solution. Known continuous joint trajectories recovered,
+forced switches reported where they happen, continuous joints unwrapped, the bounds' and times'
+errors, and the jump solve_path takes where plan_path plans around it."""
+
+import dataclasses
+
+import numpy as np
+import pytest
+
+import beekin
+from beekin.exceptions import InvalidInputError
+
+
+def trajectory(start, end, m, wobble=0.0):
+    """A smooth joint trajectory (m, n) [rad] from start to end, a sine of `wobble` [rad] on top."""
+    t = np.linspace(0.0, 1.0, m)[:, None]
+    return (1 - t) * np.asarray(start) + t * np.asarray(end) + wobble * np.sin(np.pi * t)
+
+
+UR5_A = np.array([0.3, -1.3, 1.5, -0.6, 1.0, 0.2])
+UR5_B = np.array([0.9, -1.0, 1.1, -0.2, 1.3, 1.4])
+PUMA_A = np.array([0.3, -0.6, 0.9, 0.2, 0.5, 0.1])
+PUMA_B = np.array([0.8, -0.3, 0.5, 0.7, 0.9, -0.6])
+
+
+def largest_step(q):
+    return np.abs(np.diff(q, axis=0)).max()
+
+
+@pytest.mark.parametrize("name, a, b", [("ur5", UR5_A, UR5_B), ("puma560", PUMA_A, PUMA_B)])
+def test_a_known_continuous_trajectory_is_recovered_without_a_jump(name, a, b):
+    robot = beekin.load_robot(name)
+    q = trajectory(a, b, 60, wobble=0.2)
+    poses = beekin.fk_batch(robot, q)
+    bound = 1.5 * largest_step(q)
+    plan = beekin.plan_path(robot, poses=poses, q0=q[0], max_step=bound)
+    assert plan.success and plan.switches == [] and plan.unreachable == ()
+    np.testing.assert_allclose(plan.q, q, atol=1e-6)
+    assert plan.steps.max() <= bound
+    np.testing.assert_allclose(beekin.fk_batch(robot, plan.q), poses, atol=1e-9)
+    assert plan.checked == len(q) - 1 and plan.rejected == 0
+    # without q0 the plan starts on any branch, still the least travel: no more than the trajectory's
+    free = beekin.plan_path(robot, poses=poses, max_step=bound)
+    assert free.success and free.travel <= np.abs(np.diff(q, axis=0)).sum() + 1e-6
+    np.testing.assert_allclose(beekin.fk_batch(robot, free.q), poses, atol=1e-9)
+
+
+def test_a_path_that_forces_one_switch_reports_exactly_one_at_the_right_pose():
+    robot = beekin.load_robot("ur5")
+    first = trajectory(UR5_A, UR5_B, 20)
+    second = trajectory(UR5_B + [1.0, 0.5, -0.6, 0.4, -0.5, 0.8], UR5_B + [1.2, 0.6, -0.7, 0.5, -0.4, 1.0], 15)
+    q = np.vstack([first, second])  # the poses jump between pose 19 and pose 20
+    bound = 0.2
+    plan = beekin.plan_path(robot, poses=beekin.fk_batch(robot, q), q0=q[0], max_step=bound)
+    assert not plan.success
+    assert len(plan.switches) == 1
+    switch = plan.switches[0]
+    assert switch.index == 20 and switch.reason == "bound"
+    assert switch.size > bound and switch.size == pytest.approx(plan.steps[19])
+    assert switch.joints and all(abs(plan.q[20, j] - plan.q[19, j]) > bound for j in switch.joints)
+    other = np.delete(plan.steps, 19)
+    assert other.max() <= bound
+
+
+def test_times_and_joint_speeds_bound_each_step():
+    robot = beekin.load_robot("ur5")
+    q = trajectory(UR5_A, UR5_B, 30)
+    times = np.linspace(0.0, 2.9, 30)  # 0.1 s a step
+    speed = np.abs(np.diff(q, axis=0)).max(axis=0) / 0.1 * 1.2 + 1e-3
+    ik = beekin.IK(robot)
+    plan = ik.plan_path(poses=beekin.fk_batch(robot, q), q0=q[0], times=times, max_joint_speed=speed)
+    assert plan.success
+    np.testing.assert_allclose(plan.bound, np.broadcast_to(0.1 * speed, (29, 6)), rtol=1e-12)
+    assert np.all(np.abs(np.diff(plan.q, axis=0)) <= plan.bound)
+    # a speed 20 times too slow for the path: every step is a switch
+    slow = ik.plan_path(poses=beekin.fk_batch(robot, q), q0=q[0], times=times, max_joint_speed=speed / 20)
+    assert not slow.success and len(slow.switches) >= 1
+
+
+@pytest.mark.parametrize("options, message", [
+    ({"max_step": 0.0}, "a bound of 0 allows no motion"),
+    ({"max_step": -0.1}, "must be > 0"),
+    ({"max_joint_speed": 0.0, "times": np.arange(5.0)}, "a bound of 0 allows no motion"),
+    ({"max_joint_speed": [1.0, 1.0, 0.0, 1.0, 1.0, 1.0], "times": np.arange(5.0)}, "a bound of 0"),
+    ({"max_joint_speed": -1.0, "times": np.arange(5.0)}, "must be > 0"),
+    ({"max_joint_speed": [1.0, 2.0], "times": np.arange(5.0)}, "one per joint"),
+    ({"max_joint_speed": 1.0, "times": [0.0, 1.0, 1.0, 2.0, 3.0]}, r"strictly increasing; times\[2\]"),
+    ({"max_joint_speed": 1.0, "times": [0.0, 2.0, 1.0, 3.0, 4.0]}, "strictly increasing"),
+    ({"max_joint_speed": 1.0, "times": np.arange(4.0)}, r"one entry per pose \(5\)"),
+    ({"max_joint_speed": 1.0, "times": [0.0, 1.0, np.nan, 3.0, 4.0]}, "finite"),
+    ({"max_joint_speed": 1.0}, "needs times"),
+    ({"times": np.arange(5.0)}, "only with max_joint_speed"),
+    ({"weights": [1.0, 1.0, -1.0, 1.0, 1.0, 1.0]}, "weights must be >= 0"),
+    ({"check_depth": -1}, "check_depth"),
+])
+def test_bad_bounds_and_times_get_one_line_errors(options, message):
+    robot = beekin.load_robot("ur5")
+    poses = beekin.fk_batch(robot, trajectory(UR5_A, UR5_B, 5))
+    with pytest.raises(InvalidInputError, match=message) as info:
+        beekin.plan_path(robot, poses=poses, **options)
+    assert "\n" not in str(info.value)
+
+
+def test_continuous_joints_are_unwrapped_across_pi():
+    ur5 = beekin.load_robot("ur5")
+    robot = dataclasses.replace(ur5, name="ur5_continuous", lower=np.full(6, -np.pi), upper=np.full(6, np.pi),
+                                continuous=np.ones(6, dtype=bool))
+    q = trajectory([0.3, -1.3, 1.5, -0.6, 1.0, 2.6], [0.6, -1.1, 1.3, -0.4, 1.2, 4.1], 40)  # joint 6 past pi
+    poses = beekin.fk_batch(robot, q)
+    plan = beekin.plan_path(robot, poses=poses, q0=q[0], max_step=0.2)
+    assert plan.success
+    np.testing.assert_allclose(plan.q, q, atol=1e-6)  # 2.6 -> 4.1 rad, not wrapped back to -pi
+    assert plan.q[:, 5].max() > np.pi and np.all(np.diff(plan.q[:, 5]) > 0)
+    np.testing.assert_allclose(beekin.fk_batch(robot, plan.q), poses, atol=1e-9)
+
+
+def test_plan_path_keeps_clear_of_the_jump_solve_path_takes_at_a_wide_joints_limit():
+    """Joint 6 travels 7 rad inside its +-2 pi limits: only a copy that starts low enough gets
+    there. solve_path's first answer takes a copy near the middle and must jump at the limit;
+    plan_path sees the whole path and starts on a branch and copy that make it."""
+    robot = beekin.load_robot("ur5")
+    q = trajectory([0.3, -1.3, 1.5, -0.6, 1.0, -6.0], [0.7, -1.0, 1.0, -0.3, 1.2, 1.0], 80)
+    poses = beekin.fk_batch(robot, q)
+    bound = 2 * largest_step(q)
+    followed = beekin.solve_path(robot, poses=poses, max_step=bound)
+    assert np.count_nonzero(followed.steps > bound) >= 1  # the warm-started path jumps
+    plan = beekin.plan_path(robot, poses=poses, max_step=bound)
+    assert plan.success and plan.steps.max() <= bound
+    assert np.ptp(plan.q[:, 5]) > 2 * np.pi  # the whole 7 rad, in one sweep
+    np.testing.assert_allclose(beekin.fk_batch(robot, plan.q), poses, atol=1e-9)
+
+
+def test_a_line_through_the_wrist_singularity():
+    """A straight line whose wrist angle (joint 5) crosses 0: solve_path warm-started from q0
+    steps above the bound there; plan_path from the same q0 has fewer switches (each listed),
+    and its joints reach every pose."""
+    from scipy.spatial.transform import Rotation, Slerp
+
+    robot = beekin.load_robot("ur5")
+    qa = np.array([0.2, -1.2, 1.4, -0.3, 0.25, 0.4])
+    qb = np.array([0.5, -1.0, 1.2, -0.1, -0.25, 0.6])
+    Ta, Tb = beekin.fk(robot, qa), beekin.fk(robot, qb)
+    s = np.linspace(0.0, 1.0, 60)
+    positions = (1 - s)[:, None] * Ta[:3, 3] + s[:, None] * Tb[:3, 3]
+    rotations = Slerp([0, 1], Rotation.from_matrix([Ta[:3, :3], Tb[:3, :3]]))(s).as_matrix()
+    bound = 0.1
+    followed = beekin.solve_path(robot, positions, rotations, q0=qa, max_step=bound)
+    jumps = np.count_nonzero(followed.steps > bound)
+    plan = beekin.plan_path(robot, positions, rotations, q0=qa, max_step=bound)
+    assert jumps >= 2 and 1 <= len(plan.switches) < jumps
+    over = np.flatnonzero(np.r_[np.abs(plan.q[0] - qa).max(), plan.steps] > bound)
+    assert sorted(plan.switch_indices) == over.tolist()
+    poses = beekin.fk_batch(robot, plan.q)
+    np.testing.assert_allclose(poses[:, :3, 3], positions, atol=1e-9)
+    np.testing.assert_allclose(poses[:, :3, :3], rotations, atol=1e-9)
+
+
+def test_poses_near_the_wrist_singularity_are_flagged():
+    """Joint 5 of the UR5 crosses 0 (its wrist singularity, where axes 4 and 6 line up): the
+    poses with small |q5| are flagged, those far from it are not."""
+    robot = beekin.load_robot("ur5")
+    q = trajectory([0.2, -1.2, 1.4, -0.3, 0.4, 0.4], [0.5, -1.0, 1.2, -0.1, -0.4, 0.6], 41)
+    plan = beekin.plan_path(robot, poses=beekin.fk_batch(robot, q), q0=q[0], check_depth=0, singular_tol=0.02)
+    np.testing.assert_allclose(plan.q, q, atol=1e-6)
+    assert plan.singular[20] and plan.sigma_min[20] < 1e-6  # q5 = 0 exactly
+    assert not plan.singular[np.abs(q[:, 4]) > 0.2].any()
+    assert np.all(plan.sigma_min[plan.singular] < 0.02)
+
+
+def test_csv_and_frame_carry_the_joint_names(tmp_path):
+    robot = beekin.load_robot("puma560")
+    q = trajectory(PUMA_A, PUMA_B, 8)
+    plan = beekin.IK(robot).plan_path(poses=beekin.fk_batch(robot, q), q0=q[0], max_step=0.3)
+    path = tmp_path / "plan.csv"
+    plan.to_csv(path)
+    lines = path.read_text().splitlines()
+    assert lines[0].split(",") == ["pose", *robot.joint_names, "step", "switch", "singular", "sigma_min"]
+    assert len(lines) == 1 + len(q)
+    np.testing.assert_allclose(np.loadtxt(path, delimiter=",", skiprows=1, usecols=range(1, 7)), plan.q, rtol=0,
+                               atol=1e-15)
+    frame = plan.to_frame()
+    assert list(frame.columns)[1:7] == list(robot.joint_names)
+
+
+def test_a_seven_joint_arm_plans_over_its_self_motion_samples():
+    robot = beekin.load_robot("panda")
+    middle = 0.5 * (robot.lower + robot.upper)
+    q = trajectory(middle + 0.1, middle + [0.2, 0.15, 0.05, 0.1, 0.1, 0.2, 0.1], 6)
+    poses = beekin.fk_batch(robot, q)
+    plan = beekin.plan_path(robot, poses=poses, max_step=0.3, samples=24)
+    assert plan.success
+    np.testing.assert_allclose(beekin.fk_batch(robot, plan.q), poses, atol=1e-8)
+    assert np.all((plan.q >= robot.lower - 1e-12) & (plan.q <= robot.upper + 1e-12))
