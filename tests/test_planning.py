@@ -191,3 +191,61 @@ def test_a_seven_joint_arm_plans_over_its_self_motion_samples():
     assert plan.success
     np.testing.assert_allclose(beekin.fk_batch(robot, plan.q), poses, atol=1e-8)
     assert np.all((plan.q >= robot.lower - 1e-12) & (plan.q <= robot.upper + 1e-12))
+
+
+def _pose_table(robot, q, path):
+    """A target table (x, y, z, qw, qx, qy, qz, t) of the poses at q (m, n), written to path."""
+    import pandas as pd
+    from scipy.spatial.transform import Rotation
+
+    poses = beekin.fk_batch(robot, q)
+    quat = Rotation.from_matrix(poses[:, :3, :3]).as_quat()  # x, y, z, w
+    pd.DataFrame({"x": poses[:, 0, 3], "y": poses[:, 1, 3], "z": poses[:, 2, 3], "qw": quat[:, 3],
+                  "qx": quat[:, 0], "qy": quat[:, 1], "qz": quat[:, 2],
+                  "t": np.arange(len(q)) * 0.1}).to_csv(path, index=False)
+    return poses
+
+
+def test_cli_solve_path_plan_writes_the_joint_table(tmp_path, capsys):
+    import json
+
+    import pandas as pd
+
+    from beekin.cli import main
+
+    robot = beekin.load_robot("ur5")
+    q = trajectory(UR5_A, UR5_B, 25)
+    src, out = tmp_path / "t.csv", tmp_path / "plan.csv"
+    poses = _pose_table(robot, q, src)
+    code = main(["solve-path", "ur5", "--targets", str(src), "--out", str(out), "--plan", "--max-joint-speed", "1.0",
+                 "--time-column", "t", "--json"])
+    summary = json.loads(capsys.readouterr().out)
+    assert code == 0 and summary["ok"] and summary["switches"] == [] and summary["poses"] == 25
+    table = pd.read_csv(out)
+    plan_q = table[list(robot.joint_names)].to_numpy()
+    np.testing.assert_allclose(beekin.fk_batch(robot, plan_q), poses, atol=1e-9)
+    assert table["success"].all() and not table["switch"].any()
+    assert np.abs(np.diff(plan_q, axis=0)).max() <= 0.1 + 1e-12  # 1 rad/s over 0.1 s
+    # the same path at a tenth of the speed: exit 1, the switches listed with their rows
+    code = main(["solve-path", "ur5", "--targets", str(src), "--out", str(out), "--plan", "--max-joint-speed", "0.1",
+                 "--time-column", "t", "--json"])
+    slow = json.loads(capsys.readouterr().out)
+    assert code == 1 and not slow["ok"] and slow["switches"]
+    assert pd.read_csv(out)["switch"].sum() == len(slow["switches"])
+
+
+@pytest.mark.parametrize("extra, message", [
+    (["--max-joint-speed", "0", "--time-column", "t"], "a bound of 0"),
+    (["--max-joint-speed", "1", "--time-column", "nope"], "no column 'nope'"),
+    (["--max-joint-speed", "1"], "needs times"),
+    (["--max-step", "-1"], "must be > 0"),
+])
+def test_cli_solve_path_plan_refuses_bad_input_with_exit_2(tmp_path, capsys, extra, message):
+    from beekin.cli import main
+
+    src = tmp_path / "t.csv"
+    _pose_table(beekin.load_robot("ur5"), trajectory(UR5_A, UR5_B, 5), src)
+    code = main(["solve-path", "ur5", "--targets", str(src), "--out", str(tmp_path / "p.csv"), "--plan", *extra])
+    err = capsys.readouterr().err
+    assert code == 2 and message in err and "Traceback" not in err
+    assert not (tmp_path / "p.csv").exists()

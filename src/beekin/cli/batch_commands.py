@@ -9,6 +9,7 @@ from .._optional import require
 from ..exceptions import InvalidInputError
 from .core_commands import ROBOT_HELP, _collision_options
 from .output import plain
+from .plan_command import add_plan_arguments, cmd_plan_path
 from .arguments import (EXIT_CODES_HELP, EXIT_NOT_REACHED, EXIT_OK, add_joint_state_arguments, add_seed_argument,
                         add_time_limit_argument, add_xacro_argument, finite_float, joint_columns, output_path, parameter_help,
                         positive_int,
@@ -56,6 +57,7 @@ def add_parsers(sub) -> None:
                         f"(default {DEFAULT_CHUNK_ROWS})")
     add_joint_state_arguments(p)
     _common(p)
+    add_plan_arguments(p)
     p.set_defaults(func=cmd_solve_path)
 
 
@@ -307,7 +309,13 @@ def cmd_solve_path(args: argparse.Namespace) -> int:
     import numpy as np
 
     from ..api import solve_path
-    from ..targets_io import ChunkedTableWriter, count_rows, iter_targets
+    from ..targets_io import ChunkedTableWriter, count_rows, iter_targets, read_targets
+
+    if args.plan:
+        return cmd_plan_path(args, _result_frame, ChunkedTableWriter, read_targets)
+    for flag in ("max_joint_speed", "time_column"):
+        if getattr(args, flag) is not None:
+            raise InvalidInputError(f"--{flag.replace('_', '-')} applies to solve-path --plan only")
 
     robot = robot_from_args(args)
     options = dict(max_step=args.max_step, solver=args.solver, seed=args.seed, tol=args.tol, rot_tol=args.rot_tol,
