@@ -249,3 +249,46 @@ def test_cli_solve_path_plan_refuses_bad_input_with_exit_2(tmp_path, capsys, ext
     err = capsys.readouterr().err
     assert code == 2 and message in err and "Traceback" not in err
     assert not (tmp_path / "p.csv").exists()
+
+
+def explicit_programme(robot, layers, q0, bound):
+    """The numpy reference: every node (each solution's in-limit 2 pi copies) against every node
+    of the layer before, lexicographic (steps above `bound`, then travel sum |dq|)."""
+    from beekin.kinematics.decompose import turn_copies
+
+    nodes = [np.vstack([turn_copies(robot, b) for b in layer]) for layer in layers]
+    d = np.abs(nodes[0] - q0)
+    S, C = (d.max(axis=1) > bound).astype(float), d.sum(axis=1)
+    for prev, cur in zip(nodes[:-1], nodes[1:]):
+        d = np.abs(cur[:, None, :] - prev[None, :, :])
+        s_c = S[None, :] + (d.max(axis=2) > bound)
+        c_c = C[None, :] + d.sum(axis=2)
+        best = s_c.min(axis=1)
+        S, C = best, np.where(s_c == best[:, None], c_c, np.inf).min(axis=1)
+    return int(S.min()), float(C[S == S.min()].min())
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_the_compiled_programme_equals_the_explicit_one_on_random_layers(seed):
+    """Random solution sets on the UR5's +-2 pi joints (so every joint has copies), random bounds:
+    the plan's switches and travel equal the explicit all-pairs programme's."""
+    from beekin.planning import _expand, _programme
+
+    robot = beekin.load_robot("ur5")
+    rng = np.random.default_rng(seed)
+    walk = np.cumsum(rng.normal(0.0, 0.15, (12, 6)), axis=0) + rng.uniform(-2, 2, 6)
+    layers = [np.clip(np.vstack([walk[i], rng.uniform(-6, 6, (rng.integers(0, 3), 6))]), -6.28, 6.28)
+              for i in range(len(walk))]
+    q0 = walk[0] + 0.05
+    bound = float(rng.uniform(0.2, 0.5))
+    counts = [len(x) for x in layers]
+    base_start = np.concatenate([[0], np.cumsum(counts)])
+    bases = np.vstack(layers)
+    nodes = _expand(robot, bases, base_start)
+    bounds = np.full((len(layers), 6), bound)
+    chosen = _programme(robot, nodes, bases, base_start, list(range(len(layers))), bounds, np.ones(6), q0, {})
+    q = nodes.q[chosen]
+    steps = np.abs(np.diff(np.vstack([q0, q]), axis=0))
+    switches, travel = explicit_programme(robot, layers, q0, bound)
+    assert np.count_nonzero(steps.max(axis=1) > bound) == switches
+    assert steps.sum() == pytest.approx(travel, rel=1e-12)

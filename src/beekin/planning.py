@@ -185,11 +185,12 @@ def _weights(robot, weights) -> np.ndarray:
 
 # -------------------------------------------------------------------------------- the layers
 def solution_layers(ik, positions: np.ndarray, rotations: np.ndarray | None, *, free_joint=None, samples: int = 32,
-                    seed=0) -> tuple[list, str]:
+                    seed=0, q0=None) -> tuple[list, str]:
     """Every solution of every pose -> (one (k_i, n) array [rad or m] per pose, where from): the
     closed form's branches in one compiled call where the arm has one (a full pose, no collision
     checks), a 7-joint arm's self-motion sampled on joint `free_joint`'s grid of `samples` values,
-    or solve_all's searches; only solutions meeting the IK's tolerances are kept."""
+    or solve_all's searches; only solutions meeting the IK's tolerances are kept. A redundant arm's
+    layers also get the answers of warm-started tracks (_with_tracks), from q0 (n,) when given."""
     template = ik.problem_at(positions[0], None if rotations is None else rotations[0])
     robot = template.robot
     if rotations is not None and not template.checks_collisions and template.record.secondary is None:
@@ -214,7 +215,29 @@ def solution_layers(ik, positions: np.ndarray, rotations: np.ndarray | None, *, 
         found = ik.solve_all(positions[i], None if rotations is None else rotations[i], **options)
         qs = [r.q for r in found if r.success]
         layers.append(np.array(qs, dtype=float).reshape(-1, robot.dof))
+    if robot.dof > (6 if rotations is not None else 3) and len(positions) > 1:
+        layers = _with_tracks(ik, positions, rotations, layers, q0, seed)
+        where += f" and {TRACKS} warm-started tracks"
     return layers, where
+
+
+TRACKS = 8  # a redundant arm's warm-started tracks added to its sampled solutions (solution_layers)
+
+
+def _with_tracks(ik, positions, rotations, layers, q0, seed) -> list:
+    """The layers of a redundant arm with the answers of solve_path warm-started from q0 and from
+    solutions of the first pose spread over its list (TRACKS tracks in all) added to every pose: the
+    self-motion's samples lie on a grid of the free joint, a track follows the path between them."""
+    first = layers[0]
+    starts = [] if q0 is None else [q0]
+    if len(first):
+        starts += list(first[np.unique(np.linspace(0, len(first) - 1, TRACKS - len(starts)).round().astype(int))])
+    extra = [[] for _ in layers]
+    for start in starts[:TRACKS]:
+        followed = ik.solve_path(positions, rotations, q0=start, seed=seed)
+        for i in np.flatnonzero(followed.success):
+            extra[i].append(followed.q[i])
+    return [np.vstack([layer, *([np.array(e)] if e else [])]) for layer, e in zip(layers, extra)]
 
 
 def redundant_joint(robot) -> int:
@@ -238,51 +261,46 @@ def redundant_joint(robot) -> int:
 @dataclass
 class _Nodes:
     """Every node of every layer: base solution index (N,), copy offsets (N, t) of the turn joints,
-    values (N, n) [rad or m], the layer's slice start (m + 1,), and the sorted lookup codes."""
+    values (N, n) [rad or m], each layer's first node (m + 1,); per base (B,): its first node
+    `block`, and per turn joint (B, t) its first copy offset `kmin` and number of copies `kcount`."""
 
     base: np.ndarray
     offsets: np.ndarray
     q: np.ndarray
     start: np.ndarray
-    codes: np.ndarray
-    order: np.ndarray
+    block: np.ndarray
+    kmin: np.ndarray
+    kcount: np.ndarray
 
 
 def _expand(robot, bases: np.ndarray, base_start: np.ndarray) -> _Nodes:
     """Every in-limit 2 pi copy of every base solution bases (B, n) (layer i's bases are
-    bases[base_start[i]:base_start[i + 1]]) as nodes."""
+    bases[base_start[i]:base_start[i + 1]]) as nodes: each base's copies a full grid of offsets,
+    the first turn joint's slowest (what _kernels.planning.programme indexes by arithmetic)."""
     turn = np.flatnonzero(turn_joints(robot))
     lo = np.asarray(robot.lower, dtype=float)
     hi = np.asarray(robot.upper, dtype=float)
-    base = np.arange(len(bases))
-    offsets = np.zeros((len(bases), 0), dtype=np.int64)
+    count = len(bases)
+    base = np.arange(count)
+    offsets = np.zeros((count, 0), dtype=np.int64)
+    kmin = np.zeros((count, len(turn)), dtype=np.int64)
+    kcount = np.ones((count, len(turn)), dtype=np.int64)
     ks = np.arange(-_COPY_RANGE, _COPY_RANGE + 1)
-    for j in turn:
-        values = bases[base, j][:, None] + TWO_PI * ks[None, :]
+    for u, j in enumerate(turn):
+        values = bases[:, j][:, None] + TWO_PI * ks[None, :]
         valid = (values >= lo[j] - 1e-12) & (values <= hi[j] + 1e-12)
-        node, k = np.nonzero(valid)
+        kmin[:, u] = ks[valid.argmax(axis=1)]
+        kcount[:, u] = valid.sum(axis=1)
+        node, k = np.nonzero(valid[base])
         base = base[node]
         offsets = np.column_stack([offsets[node], ks[k]])
     q = bases[base].copy()
     if len(turn):
         q[:, turn] = np.clip(q[:, turn] + TWO_PI * offsets, lo[turn], hi[turn])
-    codes = _codes(base, offsets)
-    order = np.argsort(codes, kind="stable")
+    block = np.searchsorted(base, np.arange(count))
     layer_of_base = np.repeat(np.arange(len(base_start) - 1), np.diff(base_start))
     start = np.searchsorted(layer_of_base[base], np.arange(len(base_start)), side="left")
-    return _Nodes(base, offsets, q, start, codes[order], order)
-
-
-def _codes(base: np.ndarray, offsets: np.ndarray) -> np.ndarray:
-    """One int64 per (base, copy offsets) (offsets outside the copy range give -1)."""
-    radix = 2 * _COPY_RANGE + 1
-    code = base.astype(np.int64)
-    bad = np.zeros(base.shape, dtype=bool)
-    for j in range(offsets.shape[-1]):
-        k = offsets[..., j]
-        bad |= np.abs(k) > _COPY_RANGE
-        code = code * radix + (k + _COPY_RANGE)
-    return np.where(bad, -1, code)
+    return _Nodes(base, offsets, q, start, block, kmin, kcount)
 
 
 def _wrapped(robot, d: np.ndarray, turn: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -303,87 +321,39 @@ def _actual(robot, d: np.ndarray) -> np.ndarray:
 
 # -------------------------------------------------------------------------------- the programme
 def _programme(robot, nodes: _Nodes, bases: np.ndarray, base_start: np.ndarray, layers: list, bounds, weights,
-               q0, rejected: dict):
+               q0, rejected: dict) -> np.ndarray:
     """The dynamic programme over the reachable layers `layers` (pose indices): the chosen node
-    per layer (len(layers),), lexicographic (switches, travel). bounds: per reachable step
-    (len(layers) - 1, n) or None; rejected: {step: set of (base a, base b)} pairs counted as switches."""
-    turn_mask = turn_joints(robot)
-    inf = np.inf
+    (global index) per layer (len(layers),), lexicographic (switches, travel), in one compiled call
+    (_kernels.planning.programme). bounds: per reachable step (len(layers) - 1 (+ 1 with q0), n)
+    or None; rejected: {step: set of (base a, base b)} pairs counted as switches."""
+    from ._kernels.planning import programme
+
+    n = robot.dof
     first = layers[0]
     lo, hi = nodes.start[first], nodes.start[first + 1]
     if q0 is None:
-        S = np.zeros(hi - lo)
-        C = np.zeros(hi - lo)
+        S0 = np.zeros(hi - lo)
+        C0 = np.zeros(hi - lo)
     else:
         d = np.abs(_actual(robot, nodes.q[lo:hi] - q0))
-        C = (d * weights).sum(axis=1)
-        S = (d > bounds[0]).any(axis=1).astype(float) if bounds is not None else np.zeros(hi - lo)
-    back = []
-    for step in range(1, len(layers)):
-        p_layer, c_layer = layers[step - 1], layers[step]
-        plo = nodes.start[p_layer]
-        clo, chi = nodes.start[c_layer], nodes.start[c_layer + 1]
-        blo_p, bhi_p = base_start[p_layer], base_start[p_layer + 1]
-        blo_c, bhi_c = base_start[c_layer], base_start[c_layer + 1]
-        bound = None if bounds is None else bounds[step - 1 + (q0 is not None)]
-        D = bases[blo_c:bhi_c][None, :, :] - bases[blo_p:bhi_p][:, None, :]  # (a, b, n)
-        Dw, shift = _wrapped(robot, D, turn_mask)
-        absd = np.abs(Dw)
-        cost_ab = (absd * weights).sum(axis=-1)
-        over_ab = (absd > bound).any(axis=-1) if bound is not None else np.zeros(cost_ab.shape, dtype=bool)
-        for a, b in rejected.get(step, ()):
-            over_ab[a - blo_p, b - blo_c] = True
-        # the translation candidates: node (b, k') continues node (a, k' + shift_ab)
-        b_local = nodes.base[clo:chi] - blo_c  # (Ns,)
-        pred_off = nodes.offsets[clo:chi][:, None, :] + shift[:, b_local, :].transpose(1, 0, 2)  # (Ns, a, t)
-        pred_base = np.broadcast_to(np.arange(blo_p, bhi_p)[None, :], pred_off.shape[:2])
-        query = _codes(pred_base, pred_off)
-        pos = np.searchsorted(nodes.codes, query)
-        pos = np.minimum(pos, len(nodes.codes) - 1)
-        found = (nodes.codes[pos] == query) & (query >= 0)
-        pred = np.where(found, nodes.order[pos], -1)  # global node index or -1
-        local = np.where(found, pred - plo, 0)
-        S_cand = np.where(found, S[local] + over_ab[:, b_local].T, inf)
-        C_cand = np.where(found, C[local] + cost_ab[:, b_local].T, inf)
-        S_new = S_cand.min(axis=1)
-        C_masked = np.where(S_cand == S_new[:, None], C_cand, inf)
-        pick = C_masked.argmin(axis=1)
-        C_new = C_masked[np.arange(len(pick)), pick]
-        arg = np.where(np.isfinite(S_new), local[np.arange(len(pick)), pick], -1)
-        # the switch candidates, for nodes without a continuation at the best switch count
-        best = S.min()
-        needy = np.flatnonzero(S_new >= best + 1)
-        if needy.size:
-            group = np.flatnonzero(S == best)
-            for chunk in np.array_split(needy, max(1, needy.size * group.size * robot.dof // 4_000_000 + 1)):
-                d = np.abs(_actual(robot, nodes.q[clo + chunk][:, None, :] - nodes.q[plo + group][None, :, :]))
-                cost = C[group][None, :] + (d * weights).sum(axis=-1)
-                over = (d > bound).any(axis=-1) if bound is not None else np.zeros(cost.shape, dtype=bool)
-                if rejected.get(step):
-                    pa = nodes.base[plo + group]
-                    cb = nodes.base[clo + chunk]
-                    for a, b in rejected[step]:
-                        over |= (cb[:, None] == b) & (pa[None, :] == a)
-                    over = over.astype(bool)
-                s_sw = best + over
-                s_min = s_sw.min(axis=1)
-                c_sw = np.where(s_sw == s_min[:, None], cost, inf)
-                g = c_sw.argmin(axis=1)
-                c_min = c_sw[np.arange(len(g)), g]
-                better = (s_min < S_new[chunk]) | ((s_min == S_new[chunk]) & (c_min < C_new[chunk]))
-                S_new[chunk[better]] = s_min[better]
-                C_new[chunk[better]] = c_min[better]
-                arg[chunk[better]] = group[g[better]]
-        back.append(arg)
-        S, C = S_new, C_new
-    end = np.flatnonzero(S == S.min())
-    node = int(end[np.argmin(C[end])])
-    chosen = [node]
-    for arg in reversed(back):
-        node = int(arg[node])
-        chosen.append(node)
-    chosen.reverse()
-    return np.array([nodes.start[layer] + c for layer, c in zip(layers, chosen)], dtype=np.int64)
+        C0 = (d * weights).sum(axis=1)
+        S0 = (d > bounds[0]).any(axis=1).astype(float) if bounds is not None else np.zeros(hi - lo)
+    steps = len(layers) - 1
+    if bounds is None:
+        per_step = np.full((steps, n), np.inf)
+    else:
+        per_step = np.ascontiguousarray(bounds[1:] if q0 is not None else bounds).reshape(steps, n)
+    pairs = [(step, a, b) for step, found in rejected.items() for a, b in found]
+    rej = np.array(pairs, dtype=np.int64).reshape(-1, 3)
+    cont = np.ascontiguousarray(robot.continuous, dtype=np.bool_)
+    turn_mask = turn_joints(robot)
+    return programme(np.ascontiguousarray(bases, dtype=float), base_start.astype(np.int64),
+                     np.asarray(layers, dtype=np.int64), nodes.start.astype(np.int64), nodes.base.astype(np.int64),
+                     np.ascontiguousarray(nodes.offsets, dtype=np.int64), np.ascontiguousarray(nodes.q),
+                     nodes.kmin, nodes.kcount, nodes.block.astype(np.int64),
+                     np.flatnonzero(turn_mask).astype(np.int64), np.ascontiguousarray(turn_mask | cont), cont,
+                     per_step, np.ascontiguousarray(weights, dtype=float), S0, C0,
+                     np.ascontiguousarray(rej[:, 0]), np.ascontiguousarray(rej[:, 1]), np.ascontiguousarray(rej[:, 2]))
 
 
 # -------------------------------------------------------------------------------- continuity
@@ -453,7 +423,8 @@ def plan(ik, positions=None, orientations=None, *, poses=None, rpy=None, rotvec=
     singular_tol = _validate.as_positive(singular_tol, "singular_tol")
     samples = _validate.as_count(samples, "samples", error=InvalidInputError)
     clock = time.perf_counter()
-    per_pose, where = solution_layers(ik, positions, rotations, free_joint=free_joint, samples=samples, seed=seed)
+    per_pose, where = solution_layers(ik, positions, rotations, free_joint=free_joint, samples=samples, seed=seed,
+                                      q0=start_q)
     counts = np.array([len(x) for x in per_pose])
     layers = [int(i) for i in np.flatnonzero(counts > 0)]
     unreachable = tuple(int(i) for i in np.flatnonzero(counts == 0))

@@ -1,0 +1,180 @@
+"""Path planning: beekin.plan_path beside beekin.solve_path and the Robotics Toolbox's ik_LM
+warm-started from the previous answer, on the same poses in the same run.
+
+Paths (each built from a real motion, m poses, a per-step bound on every joint):
+
+- UR5, a straight line (position linear, orientation geodesic) whose wrist angle (joint 5) crosses
+  0, its wrist singularity;
+- PUMA 560, a closed loop in joint space whose elbow angle crosses the stretched-arm value (the
+  boundary between elbow up and elbow down), as poses;
+- Panda, an arc with joints 4 and 6 within a few hundredths of a radian of their limits.
+
+Figures per method: steps above the bound, the plan's switches, total joint travel sum |dq| [rad],
+and wall time per pose. The ground truth is the same lexicographic programme (fewest steps above the
+bound, then least travel) over the same all-solution sets with every pair of nodes compared
+explicitly (no shortcut), in plain numpy: plan_path's switches and travel are checked against it.
+Then the time per pose of plan_path on long smooth UR5 paths.
+
+    python benchmarks/path_planning.py            # the three paths, 200 poses each
+    python benchmarks/path_planning.py --long 10000
+
+Needs the `bench` extra (roboticstoolbox). TRAC-IK (pytracik) is not installed here: not run.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+from scipy.spatial.transform import Rotation, Slerp
+
+import beekin
+from beekin.kinematics.decompose import turn_copies
+from beekin.planning import solution_layers
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from hybrid_vs_rtb import rtb_ets  # noqa: E402  (the toolbox model, FK-checked against beekin's)
+
+
+def ur5_wrist_line(m):
+    robot = beekin.load_robot("ur5")
+    qa = np.array([0.2, -1.2, 1.4, -0.3, 0.25, 0.4])
+    qb = np.array([0.5, -1.0, 1.2, -0.1, -0.25, 0.6])
+    Ta, Tb = beekin.fk(robot, qa), beekin.fk(robot, qb)
+    s = np.linspace(0.0, 1.0, m)
+    poses = np.repeat(np.eye(4)[None], m, axis=0)
+    poses[:, :3, 3] = (1 - s)[:, None] * Ta[:3, 3] + s[:, None] * Tb[:3, 3]
+    poses[:, :3, :3] = Slerp([0, 1], Rotation.from_matrix([Ta[:3, :3], Tb[:3, :3]]))(s).as_matrix()
+    return robot, poses, qa
+
+
+def puma_elbow_loop(m):
+    robot = beekin.load_robot("puma560")
+    # the elbow angle at which the forearm (a3, d4) lines up with the upper arm: the stretched arm
+    stretched = float(np.arctan2(-0.0203, 0.4331))  # 0 = a3 along the upper arm in Craig's frames
+    t = np.linspace(0.0, 2 * np.pi, m)
+    q = np.stack([0.3 + 0.3 * np.sin(t), -0.8 + 0.2 * np.cos(t), stretched + 0.25 * np.sin(t),
+                  0.2 + 0.4 * np.sin(t), 0.6 + 0.3 * np.cos(t), 0.1 + 0.5 * np.sin(t)], axis=1)
+    return robot, beekin.fk_batch(robot, q), q[0]
+
+
+def panda_arc_near_limits(m):
+    robot = beekin.load_robot("panda")
+    t = np.linspace(0.0, 1.0, m)
+    lo, hi = robot.lower, robot.upper
+    q = np.stack([0.2 + 0.6 * t, 0.3 + 0.2 * np.sin(np.pi * t), -0.2 + 0.3 * t, hi[3] - 0.03 - 0.02 * np.sin(np.pi * t),
+                  0.1 + 0.4 * t, lo[5] + 0.04 + 0.03 * np.sin(np.pi * t), 0.5 - 0.8 * t], axis=1)
+    return robot, beekin.fk_batch(robot, q), q[0]
+
+
+def travel(q, q0):
+    return float(np.abs(np.diff(np.vstack([q0, q]), axis=0)).sum())
+
+
+def above(q, q0, bound):
+    return int(np.count_nonzero(np.abs(np.diff(np.vstack([q0, q]), axis=0)).max(axis=1) > bound))
+
+
+def reference(robot, layers, q0, bound):
+    """The lexicographic programme (steps above `bound`, then travel) over every node pair, explicit."""
+    nodes = [np.vstack([turn_copies(robot, b) for b in layer]) for layer in layers]
+    d = np.abs(nodes[0] - q0)
+    S, C = (d.max(axis=1) > bound).astype(float), d.sum(axis=1)
+    for prev, cur in zip(nodes[:-1], nodes[1:]):
+        d = np.abs(cur[:, None, :] - prev[None, :, :])
+        s_c = S[None, :] + (d.max(axis=2) > bound)
+        c_c = C[None, :] + d.sum(axis=2)
+        best = s_c.min(axis=1)
+        c_c = np.where(s_c == best[:, None], c_c, np.inf)
+        S, C = best, c_c.min(axis=1)
+    end = np.flatnonzero(S == S.min())
+    return int(S.min()), float(C[end].min())
+
+
+def run_path(label, robot, poses, q0, bound, samples):
+    m = len(poses)
+    ets = rtb_ets(robot)
+    results = {}
+    # warm-up (compile / load every kernel) on the first poses
+    beekin.solve_path(robot, poses=poses[:3], q0=q0, max_step=bound)
+    beekin.plan_path(robot, poses=poses[:3], q0=q0, max_step=bound, samples=samples)
+    for name in ("plan_path", "plan_path (no bisection)", "solve_path", "rtb ik_LM(q0=prev)"):
+        start = time.perf_counter()
+        if name == "plan_path":
+            plan = beekin.plan_path(robot, poses=poses, q0=q0, max_step=bound, samples=samples)
+            q, extra = plan.q, f"switches {len(plan.switches)}, bisected {plan.checked}, rejected {plan.rejected}"
+        elif name == "plan_path (no bisection)":
+            bare = beekin.plan_path(robot, poses=poses, q0=q0, max_step=bound, samples=samples, check_depth=0)
+            q, extra = bare.q, f"switches {len(bare.switches)}"
+        elif name == "solve_path":
+            q, extra = beekin.solve_path(robot, poses=poses, q0=q0, max_step=bound).q, ""
+        else:
+            if ets is None:
+                continue
+            out, prev = [], q0
+            for T in poses:
+                prev = np.asarray(ets.ik_LM(T, q0=prev, tol=1e-10, joint_limits=True, ilimit=30, slimit=100)[0], dtype=float)
+                out.append(prev)
+            q, extra = np.array(out), ""
+        wall = time.perf_counter() - start
+        err = np.abs(beekin.fk_batch(robot, np.nan_to_num(q)) - poses).max()
+        results[name] = (above(q, q0, bound), travel(q, q0), wall / m * 1e6, err, extra)
+    layers, where = solution_layers(beekin.IK(robot), np.ascontiguousarray(poses[:, :3, 3]),
+                                    np.ascontiguousarray(poses[:, :3, :3]), samples=samples, q0=q0)
+    truth = reference(robot, layers, q0, bound)
+    print(f"\n{label}: {m} poses, bound {bound} rad per step per joint; solutions: {where}, "
+          f"{np.mean([len(x) for x in layers]):.1f} per pose before 2 pi copies")
+    print(f"  ground truth (explicit all-pairs programme over the same solutions): {truth[0]} steps above the bound, "
+          f"travel {truth[1]:.4f} rad")
+    print(f"  {'method':28s} {'steps > bound':>13s} {'travel [rad]':>13s} {'vs truth':>9s} {'us/pose':>9s} "
+          f"{'max FK err':>10s}  notes")
+    for name, (n_above, trav, per, err, extra) in results.items():
+        print(f"  {name:28s} {n_above:13d} {trav:13.4f} {100 * (trav / truth[1] - 1):+8.2f}% {per:9.1f} {err:10.1e}  {extra}")
+
+
+def run_long(m, repeats=2):
+    robot = beekin.load_robot("ur5")
+    t = np.linspace(0.0, 1.0, m)[:, None]
+    a = np.array([0.3, -1.3, 1.5, -0.6, 1.0, 0.2])
+    b = np.array([0.9, -1.0, 1.1, -0.2, 1.3, 1.4])
+    q = (1 - t) * a + t * b + 0.2 * np.sin(6 * np.pi * t)
+    poses = beekin.fk_batch(robot, q)
+    bound = 3 * np.abs(np.diff(q, axis=0)).max()
+    beekin.plan_path(robot, poses=poses[:3], q0=q[0], max_step=bound)
+    for depth in (2, 0):
+        walls = []
+        for _ in range(repeats):
+            start = time.perf_counter()
+            plan = beekin.plan_path(robot, poses=poses, q0=q[0], max_step=bound, check_depth=depth)
+            walls.append(time.perf_counter() - start)
+        start = time.perf_counter()
+        followed = beekin.solve_path(robot, poses=poses, q0=q[0], max_step=bound)
+        sp = time.perf_counter() - start
+        print(f"UR5 smooth path, {m} poses, check_depth {depth}: plan_path {min(walls):.3f} s "
+              f"({min(walls) / m * 1e6:.0f} us/pose, {plan.solutions.mean():.0f} nodes per pose, success {plan.success}, "
+              f"max |q - q_true| {np.abs(plan.q - q).max():.1e}); solve_path {sp:.3f} s ({sp / m * 1e6:.0f} us/pose, "
+              f"ok {followed.ok})")
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--poses", type=int, default=200)
+    parser.add_argument("--samples", type=int, default=32, help="self-motion samples of the 7-joint arm")
+    parser.add_argument("--long", type=int, default=2000, help="poses of the long UR5 path (0: skip)")
+    args = parser.parse_args()
+    cases = [("UR5 line through the wrist singularity", ur5_wrist_line, 0.05),
+             ("PUMA 560 loop across the elbow boundary", puma_elbow_loop, 0.1),
+             ("Panda arc near its joint limits", panda_arc_near_limits, 0.05)]
+    for label, build, bound in cases:
+        robot, poses, q0 = build(args.poses)
+        run_path(label, robot, poses, q0, bound, args.samples)
+    if args.long:
+        print()
+        run_long(args.long)
+
+
+if __name__ == "__main__":
+    main()
