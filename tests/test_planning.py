@@ -286,9 +286,27 @@ def test_the_compiled_programme_equals_the_explicit_one_on_random_layers(seed):
     bases = np.vstack(layers)
     nodes = _expand(robot, bases, base_start)
     bounds = np.full((len(layers), 6), bound)
-    chosen = _programme(robot, nodes, bases, base_start, list(range(len(layers))), bounds, np.ones(6), q0, {})
-    q = nodes.q[chosen]
+    chosen = _programme(robot, nodes, list(range(len(layers))), bounds, np.ones(6), q0, {})
+    q = nodes.q_of(chosen)
     steps = np.abs(np.diff(np.vstack([q0, q]), axis=0))
     switches, travel = explicit_programme(robot, layers, q0, bound)
     assert np.count_nonzero(steps.max(axis=1) > bound) == switches
     assert steps.sum() == pytest.approx(travel, rel=1e-12)
+
+
+def test_the_interpolated_poses_follow_the_geodesic():
+    from scipy.spatial.transform import Rotation
+
+    from beekin.planning import _interpolated, _rotation_vector
+
+    rng = np.random.default_rng(5)
+    for angle in (1e-9, 0.3, 2.0, np.pi - 1e-6):
+        Ra = Rotation.random(random_state=rng).as_matrix()
+        axis = rng.normal(size=3)
+        axis /= np.linalg.norm(axis)
+        Rb = Ra @ Rotation.from_rotvec(angle * axis).as_matrix()
+        rv = _rotation_vector(Ra.T @ Rb)
+        np.testing.assert_allclose(rv, Rotation.from_matrix(Ra.T @ Rb).as_rotvec(), atol=1e-9)
+        p, R = _interpolated(np.zeros(3), Ra, np.ones(3), rv, 0.25)
+        np.testing.assert_allclose(p, 0.25)
+        np.testing.assert_allclose(R, Ra @ Rotation.from_rotvec(0.25 * angle * axis).as_matrix(), atol=1e-9)

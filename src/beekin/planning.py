@@ -260,29 +260,46 @@ def redundant_joint(robot) -> int:
 
 @dataclass
 class _Nodes:
-    """Every node of every layer: base solution index (N,), copy offsets (N, t) of the turn joints,
-    values (N, n) [rad or m], each layer's first node (m + 1,); per base (B,): its first node
-    `block`, and per turn joint (B, t) its first copy offset `kmin` and number of copies `kcount`."""
+    """Every node of every layer, never stored: per base (B,) solution, its copy offsets per turn
+    joint (B, t), the first `kmin` and how many `kcount` (each an interval, the grid's product its
+    copies), and its first node number block (B + 1,) (layer i's nodes: block[base_start[i]] ..
+    block[base_start[i + 1]] - 1)."""
 
-    base: np.ndarray
-    offsets: np.ndarray
-    q: np.ndarray
-    start: np.ndarray
-    block: np.ndarray
+    robot: object
+    bases: np.ndarray
+    base_start: np.ndarray
     kmin: np.ndarray
     kcount: np.ndarray
+    block: np.ndarray
+    turn: np.ndarray
+
+    def base_of(self, nodes) -> np.ndarray:
+        """The base (global index) of each node number."""
+        return np.searchsorted(self.block, nodes, side="right") - 1
+
+    def q_of(self, nodes) -> np.ndarray:
+        """The values (k, n) [rad or m] of node numbers (k,) (clipped into the limits)."""
+        nodes = np.asarray(nodes, dtype=np.int64).reshape(-1)
+        g = self.base_of(nodes)
+        rest = nodes - self.block[g]
+        q = self.bases[g].copy()
+        for u in range(len(self.turn) - 1, -1, -1):
+            k = self.kmin[g, u] + rest % self.kcount[g, u]
+            rest = rest // self.kcount[g, u]
+            q[:, self.turn[u]] += TWO_PI * k
+        return np.clip(q, self.robot.lower, self.robot.upper)
+
+    def layer_count(self, layer: int) -> int:
+        return int(self.block[self.base_start[layer + 1]] - self.block[self.base_start[layer]])
 
 
 def _expand(robot, bases: np.ndarray, base_start: np.ndarray) -> _Nodes:
-    """Every in-limit 2 pi copy of every base solution bases (B, n) (layer i's bases are
-    bases[base_start[i]:base_start[i + 1]]) as nodes: each base's copies a full grid of offsets,
-    the first turn joint's slowest (what _kernels.planning.programme indexes by arithmetic)."""
-    turn = np.flatnonzero(turn_joints(robot))
+    """The nodes of the base solutions bases (B, n) (layer i's are bases[base_start[i]:base_start[i + 1]]):
+    every in-limit 2 pi copy of each, as a grid of copy offsets per base."""
+    turn = np.flatnonzero(turn_joints(robot)).astype(np.int64)
     lo = np.asarray(robot.lower, dtype=float)
     hi = np.asarray(robot.upper, dtype=float)
     count = len(bases)
-    base = np.arange(count)
-    offsets = np.zeros((count, 0), dtype=np.int64)
     kmin = np.zeros((count, len(turn)), dtype=np.int64)
     kcount = np.ones((count, len(turn)), dtype=np.int64)
     ks = np.arange(-_COPY_RANGE, _COPY_RANGE + 1)
@@ -291,16 +308,9 @@ def _expand(robot, bases: np.ndarray, base_start: np.ndarray) -> _Nodes:
         valid = (values >= lo[j] - 1e-12) & (values <= hi[j] + 1e-12)
         kmin[:, u] = ks[valid.argmax(axis=1)]
         kcount[:, u] = valid.sum(axis=1)
-        node, k = np.nonzero(valid[base])
-        base = base[node]
-        offsets = np.column_stack([offsets[node], ks[k]])
-    q = bases[base].copy()
-    if len(turn):
-        q[:, turn] = np.clip(q[:, turn] + TWO_PI * offsets, lo[turn], hi[turn])
-    block = np.searchsorted(base, np.arange(count))
-    layer_of_base = np.repeat(np.arange(len(base_start) - 1), np.diff(base_start))
-    start = np.searchsorted(layer_of_base[base], np.arange(len(base_start)), side="left")
-    return _Nodes(base, offsets, q, start, block, kmin, kcount)
+    block = np.concatenate([[0], np.cumsum(kcount.prod(axis=1))]).astype(np.int64)
+    return _Nodes(robot, np.ascontiguousarray(bases, dtype=float), base_start.astype(np.int64), kmin, kcount, block,
+                  turn)
 
 
 def _wrapped(robot, d: np.ndarray, turn: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -320,24 +330,24 @@ def _actual(robot, d: np.ndarray) -> np.ndarray:
 
 
 # -------------------------------------------------------------------------------- the programme
-def _programme(robot, nodes: _Nodes, bases: np.ndarray, base_start: np.ndarray, layers: list, bounds, weights,
-               q0, rejected: dict) -> np.ndarray:
+def _programme(robot, nodes: _Nodes, layers: list, bounds, weights, q0, rejected: dict) -> np.ndarray:
     """The dynamic programme over the reachable layers `layers` (pose indices): the chosen node
-    (global index) per layer (len(layers),), lexicographic (switches, travel), in one compiled call
+    number per layer (len(layers),), lexicographic (switches, travel), in one compiled call
     (_kernels.planning.programme). bounds: per reachable step (len(layers) - 1 (+ 1 with q0), n)
     or None; rejected: {step: set of (base a, base b)} pairs counted as switches."""
     from ._kernels.planning import programme
 
     n = robot.dof
     first = layers[0]
-    lo, hi = nodes.start[first], nodes.start[first + 1]
+    lo = nodes.block[nodes.base_start[first]]
+    count = nodes.layer_count(first)
     if q0 is None:
-        S0 = np.zeros(hi - lo)
-        C0 = np.zeros(hi - lo)
+        S0 = np.zeros(count)
+        C0 = np.zeros(count)
     else:
-        d = np.abs(_actual(robot, nodes.q[lo:hi] - q0))
+        d = np.abs(_actual(robot, nodes.q_of(np.arange(lo, lo + count)) - q0))
         C0 = (d * weights).sum(axis=1)
-        S0 = (d > bounds[0]).any(axis=1).astype(float) if bounds is not None else np.zeros(hi - lo)
+        S0 = (d > bounds[0]).any(axis=1).astype(float) if bounds is not None else np.zeros(count)
     steps = len(layers) - 1
     if bounds is None:
         per_step = np.full((steps, n), np.inf)
@@ -347,26 +357,43 @@ def _programme(robot, nodes: _Nodes, bases: np.ndarray, base_start: np.ndarray, 
     rej = np.array(pairs, dtype=np.int64).reshape(-1, 3)
     cont = np.ascontiguousarray(robot.continuous, dtype=np.bool_)
     turn_mask = turn_joints(robot)
-    return programme(np.ascontiguousarray(bases, dtype=float), base_start.astype(np.int64),
-                     np.asarray(layers, dtype=np.int64), nodes.start.astype(np.int64), nodes.base.astype(np.int64),
-                     np.ascontiguousarray(nodes.offsets, dtype=np.int64), np.ascontiguousarray(nodes.q),
-                     nodes.kmin, nodes.kcount, nodes.block.astype(np.int64),
-                     np.flatnonzero(turn_mask).astype(np.int64), np.ascontiguousarray(turn_mask | cont), cont,
-                     per_step, np.ascontiguousarray(weights, dtype=float), S0, C0,
-                     np.ascontiguousarray(rej[:, 0]), np.ascontiguousarray(rej[:, 1]), np.ascontiguousarray(rej[:, 2]))
+    return programme(nodes.bases, nodes.base_start, np.asarray(layers, dtype=np.int64), nodes.kmin, nodes.kcount,
+                     nodes.block, nodes.turn, np.ascontiguousarray(turn_mask | cont), cont, per_step,
+                     np.ascontiguousarray(weights, dtype=float), S0, C0, np.ascontiguousarray(rej[:, 0]),
+                     np.ascontiguousarray(rej[:, 1]), np.ascontiguousarray(rej[:, 2]))
 
 
 # -------------------------------------------------------------------------------- continuity
-def _interpolated(pa, Ra, pb, Rb, t: float):
-    """The pose a fraction t of the way from (pa (3,) [m], Ra (3, 3) or None) to (pb, Rb): position
-    linear, rotation along the geodesic."""
+def _rotation_vector(R: np.ndarray) -> np.ndarray:
+    """The rotation vector (3,) [rad] of a rotation matrix R (3, 3) (scipy's near a half turn)."""
+    cos = min(1.0, max(-1.0, 0.5 * (R[0, 0] + R[1, 1] + R[2, 2] - 1.0)))
+    angle = math.acos(cos)
+    axis = 0.5 * np.array([R[2, 1] - R[1, 2], R[0, 2] - R[2, 0], R[1, 0] - R[0, 1]])
+    if angle < 1e-8:
+        return axis
+    if angle > math.pi - 1e-4:
+        from scipy.spatial.transform import Rotation
+
+        return Rotation.from_matrix(R).as_rotvec()
+    return axis * (angle / math.sin(angle))
+
+
+def _rotation_matrix(v: np.ndarray) -> np.ndarray:
+    """The rotation matrix (3, 3) of a rotation vector v (3,) [rad] (Rodrigues)."""
+    angle = math.sqrt(float(v @ v))
+    K = np.array([[0.0, -v[2], v[1]], [v[2], 0.0, -v[0]], [-v[1], v[0], 0.0]])
+    if angle < 1e-12:
+        return np.eye(3) + K
+    return np.eye(3) + (math.sin(angle) / angle) * K + ((1.0 - math.cos(angle)) / angle ** 2) * (K @ K)
+
+
+def _interpolated(pa, Ra, pb, rv, t: float):
+    """The pose a fraction t of the way from (pa (3,) [m], Ra (3, 3) or None) to pb (3,), the
+    rotation turned by t times rv (3,) [rad], the rotation vector of Ra^T Rb (the geodesic)."""
     p = (1.0 - t) * pa + t * pb
     if Ra is None:
         return p, None
-    from scipy.spatial.transform import Rotation
-
-    rv = Rotation.from_matrix(Ra.T @ Rb).as_rotvec()
-    return p, Ra @ Rotation.from_rotvec(t * rv).as_matrix()
+    return p, Ra @ _rotation_matrix(t * rv)
 
 
 def joined(ik, positions, rotations, i: int, j: int, qa, qb, bound, depth: int, closed_form: bool = False) -> bool:
@@ -379,14 +406,14 @@ def joined(ik, positions, rotations, i: int, j: int, qa, qb, bound, depth: int, 
     turn_mask = turn_joints(robot)
     pa, pb = positions[i], positions[j]
     Ra = None if rotations is None else rotations[i]
-    Rb = None if rotations is None else rotations[j]
+    rv = None if rotations is None else _rotation_vector(Ra.T @ rotations[j])
 
     def apart(x, y):
         return np.abs(_wrapped(robot, y - x, turn_mask)[0])
 
     def check(ta, tb, xa, xb, level):
         t = 0.5 * (ta + tb)
-        p, R = _interpolated(pa, Ra, pb, Rb, t)
+        p, R = _interpolated(pa, Ra, pb, rv, t)
         cap = bound if bound is not None else 2.0 * apart(xa, xb).max() + 1e-6
         result = ik.solve(p, R, x0=xa)
         xm = result.q
@@ -437,7 +464,7 @@ def plan(ik, positions=None, orientations=None, *, poses=None, rpy=None, rotvec=
         bases = np.concatenate([per_pose[i] for i in range(m)]) if m else np.empty((0, n))
         base_start = np.concatenate([[0], np.cumsum(counts)])
         nodes = _expand(robot, bases, base_start)
-        node_counts = np.diff(nodes.start)
+        node_counts = np.array([nodes.layer_count(i) for i in range(m)], dtype=np.int64)
         # the bound of each step between reachable poses (a gap's steps added up), q0's step first
         if bounds is not None:
             sums = np.vstack([np.zeros((1, n)), np.cumsum(bounds, axis=0)])
@@ -450,28 +477,29 @@ def plan(ik, positions=None, orientations=None, *, poses=None, rpy=None, rotvec=
         verdicts: dict = {}
         while True:
             plans += 1
-            chosen = _programme(robot, nodes, bases, base_start, layers, step_bound, w, start_q, rejected)
+            chosen = _programme(robot, nodes, layers, step_bound, w, start_q, rejected)
+            chosen_q = nodes.q_of(chosen)
+            chosen_base = nodes.base_of(chosen)
             fresh = 0
             if check_depth > 0 and plans <= MAX_REPLANS:
                 offset = start_q is not None
                 for s in range(1, len(layers)):
-                    a, b = chosen[s - 1], chosen[s]
-                    key = (s, int(nodes.base[a]), int(nodes.base[b]))
+                    key = (s, int(chosen_base[s - 1]), int(chosen_base[s]))
                     bound = None if step_bound is None else step_bound[s - 1 + offset]
-                    d = np.abs(_actual(robot, nodes.q[b] - nodes.q[a]))
+                    d = np.abs(_actual(robot, chosen_q[s] - chosen_q[s - 1]))
                     if bound is not None and np.any(d > bound):
                         continue  # a switch already
                     if key not in verdicts:
                         checked += 1
-                        verdicts[key] = joined(ik, positions, rotations, layers[s - 1], layers[s], nodes.q[a],
-                                               nodes.q[b], bound, int(check_depth), where == "closed form")
+                        verdicts[key] = joined(ik, positions, rotations, layers[s - 1], layers[s], chosen_q[s - 1],
+                                               chosen_q[s], bound, int(check_depth), where == "closed form")
                         if not verdicts[key]:
                             rejected_count += 1
                             rejected.setdefault(s, set()).add(key[1:])
                             fresh += 1
             if fresh == 0:
                 break
-        q[layers] = nodes.q[chosen]
+        q[layers] = chosen_q
         cont = np.asarray(robot.continuous, dtype=bool)
         if cont.any():  # unwrapped along the path (from q0's values when given)
             rows = q[layers]
@@ -487,13 +515,12 @@ def plan(ik, positions=None, orientations=None, *, poses=None, rpy=None, rotvec=
             if over.size:
                 switches.append(Switch(layers[0], tuple(int(x) for x in over), float(d.max()), "bound"))
         for s in range(1, len(layers)):
-            a, b = chosen[s - 1], chosen[s]
             d = np.abs(q[layers[s]] - q[layers[s - 1]])
             over = (np.flatnonzero(d > step_bound[s - 1 + offset]) if step_bound is not None
                     else np.array([], dtype=int))
             if over.size:
                 switches.append(Switch(layers[s], tuple(int(x) for x in over), float(d.max()), "bound"))
-            elif verdicts.get((s, int(nodes.base[a]), int(nodes.base[b]))) is False:
+            elif verdicts.get((s, int(chosen_base[s - 1]), int(chosen_base[s]))) is False:
                 switches.append(Switch(layers[s], (), float(d.max()), "not continuous"))
     steps = np.abs(np.diff(q, axis=0)).max(axis=1) if m > 1 else np.zeros(0)
     travel = float(np.nansum(np.abs(np.diff(q, axis=0)) * w))

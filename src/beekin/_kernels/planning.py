@@ -1,13 +1,13 @@
 """The dynamic programme of beekin.planning in one compiled call: layered nodes (a base solution and
 the 2 pi copy offsets of its turn joints), lexicographic cost (switches, then weighted travel).
 
-Nodes of one base form a full grid of copy offsets (each turn joint's in-limit offsets are an
-interval), laid out joint after joint (the first turn joint slowest), so the node of a base with
-given offsets is found by arithmetic. A step between bases a and b, below a half turn in every
-turn joint, joins copy k of a to copy k - round((b - a) / 2 pi) of b with the travel of the
+The nodes of one base are a full grid of copy offsets (each turn joint's in-limit offsets form an
+interval), numbered from the base's first node with the last turn joint fastest; a node is never
+stored, its offsets are decoded from its number. A step between bases a and b, below a half turn in
+every turn joint, joins copy k of a to copy k - round((b - a) / 2 pi) of b with the travel of the
 wrapped difference; nodes without such a continuation at the best switch count compare every node
-of the layer before that has it (the switch candidates). The numpy reference is
-benchmarks/path_planning.py's explicit programme (and beekin.planning's docstring).
+of the layer before that has it (the switch candidates). tests/test_planning.py checks the result
+against the explicit all-pairs programme in numpy.
 """
 
 from __future__ import annotations
@@ -21,38 +21,56 @@ TWO_PI = 2.0 * math.pi
 
 
 @nb.njit(cache=True, nogil=True)
-def programme(bases, base_start, layers, node_start, node_base, node_offsets, node_q, kmin, kcount, block,
-              turn, wrap, cont, bounds, weights, S0, C0, rej_step, rej_a, rej_b):
-    """The chosen node (L,) of each reachable layer.
+def node_values(bases, kmin, kcount, block, turn, g, c, out):
+    """out (n,) = the values [rad or m] of copy c of base g (its offsets decoded from c)."""
+    for j in range(bases.shape[1]):
+        out[j] = bases[g, j]
+    for u in range(turn.shape[0] - 1, -1, -1):
+        k = kmin[g, u] + c % kcount[g, u]
+        c //= kcount[g, u]
+        out[turn[u]] += TWO_PI * k
+
+
+@nb.njit(cache=True, nogil=True)
+def layer_values(bases, kmin, kcount, block, turn, b0, b1, out):
+    """out (block[b1] - block[b0], n) = the values of every node of bases b0..b1-1."""
+    row = np.empty(bases.shape[1])
+    for g in range(b0, b1):
+        for c in range(block[g + 1] - block[g]):
+            node_values(bases, kmin, kcount, block, turn, g, c, row)
+            out[block[g] - block[b0] + c, :] = row
+
+
+@nb.njit(cache=True, nogil=True)
+def programme(bases, base_start, layers, kmin, kcount, block, turn, wrap, cont, bounds, weights, S0, C0,
+              rej_step, rej_a, rej_b):
+    """The chosen node (global number) (L,) of each reachable layer.
 
     bases (B, n) [rad or m]; base_start (m + 1,): layer i's bases; layers (L,): the reachable pose
-    indices; node_start (m + 1,), node_base (N,), node_offsets (N, t), node_q (N, n): the nodes;
-    kmin, kcount (B, t): each base's copy offsets (first, how many) per turn joint; block (B,): its
-    first node; turn (t,): the turn joints; wrap (n,) bool: turn or continuous; cont (n,) bool;
-    bounds (L - 1, n): each step's bound (inf for none); weights (n,); S0, C0: switches and travel
-    of layer 0's nodes; rej_step, rej_a, rej_b: the base pairs (global indices) counted as switches
-    at a step (1-based in `layers`)."""
+    indices; kmin, kcount (B, t): each base's copy offsets (first, how many) per turn joint;
+    block (B + 1,): each base's first node; turn (t,): the turn joints; wrap (n,) bool: turn or
+    continuous; cont (n,) bool; bounds (L - 1, n): each step's bound (inf for none); weights (n,);
+    S0, C0: switches and travel of layer 0's nodes; rej_step, rej_a, rej_b: base pairs (global)
+    counted as switches at a step (1-based in `layers`)."""
     n = bases.shape[1]
     t = turn.shape[0]
-    N = node_q.shape[0]
-    back = np.full(N, -1, np.int64)
+    back = np.full(block[block.shape[0] - 1], -1, np.int64)
     S = S0.copy()
     C = C0.copy()
+    offsets = np.empty(t, np.int64)
     for step in range(1, layers.shape[0]):
         p_layer = layers[step - 1]
         c_layer = layers[step]
-        plo = node_start[p_layer]
-        phi = node_start[p_layer + 1]
-        clo = node_start[c_layer]
-        chi = node_start[c_layer + 1]
         bp0 = base_start[p_layer]
         A = base_start[p_layer + 1] - bp0
         bc0 = base_start[c_layer]
         Bn = base_start[c_layer + 1] - bc0
+        plo = block[bp0]
+        clo = block[bc0]
         bound = bounds[step - 1]
         cost = np.empty((A, Bn))
         over = np.zeros((A, Bn), np.bool_)
-        shift = np.zeros((A, Bn, t), np.int64)
+        shift = np.zeros((A, Bn, max(t, 1)), np.int64)
         for a in range(A):
             for b in range(Bn):
                 total = 0.0
@@ -78,72 +96,88 @@ def programme(bases, base_start, layers, node_start, node_base, node_offsets, no
             if rej_step[r] == step:
                 rejected[rej_a[r] - bp0, rej_b[r] - bc0] = True
                 over[rej_a[r] - bp0, rej_b[r] - bc0] = True
-        Ns = chi - clo
+        Ns = block[bc0 + Bn] - clo
         S_new = np.full(Ns, np.inf)
         C_new = np.full(Ns, np.inf)
-        for s in range(Ns):
-            node = clo + s
-            b = node_base[node] - bc0
-            best_s = np.inf
-            best_c = np.inf
-            best_p = -1
-            for a in range(A):
-                ga = bp0 + a
-                index = block[ga]
-                stride = 1
-                ok = True
+        for b in range(Bn):
+            g = bc0 + b
+            for c in range(block[g + 1] - block[g]):
+                rest = c
                 for u in range(t - 1, -1, -1):
-                    k = node_offsets[node, u] + shift[a, b, u] - kmin[ga, u]
-                    if k < 0 or k >= kcount[ga, u]:
-                        ok = False
-                        break
-                    index += k * stride
-                    stride *= kcount[ga, u]
-                if not ok:
-                    continue
-                p = index - plo
-                cand_s = S[p] + (1.0 if over[a, b] else 0.0)
-                cand_c = C[p] + cost[a, b]
-                if cand_s < best_s or (cand_s == best_s and cand_c < best_c):
-                    best_s = cand_s
-                    best_c = cand_c
-                    best_p = index
-            S_new[s] = best_s
-            C_new[s] = best_c
-            back[node] = best_p
+                    offsets[u] = kmin[g, u] + rest % kcount[g, u]
+                    rest //= kcount[g, u]
+                s = block[g] + c - clo
+                best_s = np.inf
+                best_c = np.inf
+                best_p = -1
+                for a in range(A):
+                    ga = bp0 + a
+                    index = block[ga]
+                    stride = 1
+                    ok = True
+                    for u in range(t - 1, -1, -1):
+                        k = offsets[u] + shift[a, b, u] - kmin[ga, u]
+                        if k < 0 or k >= kcount[ga, u]:
+                            ok = False
+                            break
+                        index += k * stride
+                        stride *= kcount[ga, u]
+                    if not ok:
+                        continue
+                    p = index - plo
+                    cand_s = S[p] + (1.0 if over[a, b] else 0.0)
+                    cand_c = C[p] + cost[a, b]
+                    if cand_s < best_s or (cand_s == best_s and cand_c < best_c):
+                        best_s = cand_s
+                        best_c = cand_c
+                        best_p = index
+                S_new[s] = best_s
+                C_new[s] = best_c
+                back[clo + s] = best_p
         least = np.inf
-        for p in range(phi - plo):
+        for p in range(S.shape[0]):
             if S[p] < least:
                 least = S[p]
-        for s in range(Ns):  # the switch candidates
-            if not S_new[s] >= least + 1.0:
-                continue
-            node = clo + s
-            b = node_base[node] - bc0
-            for p in range(phi - plo):
-                if S[p] != least:
-                    continue
-                prev = plo + p
-                total = 0.0
-                flag = rejected[node_base[prev] - bp0, b]
-                for j in range(n):
-                    d = node_q[node, j] - node_q[prev, j]
-                    if cont[j]:
-                        d -= TWO_PI * math.floor(d / TWO_PI + 0.5)
-                    ad = abs(d)
-                    total += weights[j] * ad
-                    if ad > bound[j]:
-                        flag = True
-                cand_s = least + (1.0 if flag else 0.0)
-                cand_c = C[p] + total
-                if cand_s < S_new[s] or (cand_s == S_new[s] and cand_c < C_new[s]):
-                    S_new[s] = cand_s
-                    C_new[s] = cand_c
-                    back[node] = prev
+        needy = 0
+        for s in range(Ns):
+            if S_new[s] >= least + 1.0:
+                needy += 1
+        if needy > 0:  # the switch candidates
+            prev_q = np.empty((S.shape[0], n))
+            layer_values(bases, kmin, kcount, block, turn, bp0, bp0 + A, prev_q)
+            cur_q = np.empty((Ns, n))
+            layer_values(bases, kmin, kcount, block, turn, bc0, bc0 + Bn, cur_q)
+            for b in range(Bn):
+                g = bc0 + b
+                for c in range(block[g + 1] - block[g]):
+                    s = block[g] + c - clo
+                    if not S_new[s] >= least + 1.0:
+                        continue
+                    for a in range(A):
+                        ga = bp0 + a
+                        for p in range(block[ga] - plo, block[ga + 1] - plo):
+                            if S[p] != least:
+                                continue
+                            total = 0.0
+                            flag = rejected[a, b]
+                            for j in range(n):
+                                d = cur_q[s, j] - prev_q[p, j]
+                                if cont[j]:
+                                    d -= TWO_PI * math.floor(d / TWO_PI + 0.5)
+                                ad = abs(d)
+                                total += weights[j] * ad
+                                if ad > bound[j]:
+                                    flag = True
+                            cand_s = least + (1.0 if flag else 0.0)
+                            cand_c = C[p] + total
+                            if cand_s < S_new[s] or (cand_s == S_new[s] and cand_c < C_new[s]):
+                                S_new[s] = cand_s
+                                C_new[s] = cand_c
+                                back[clo + s] = plo + p
         S = S_new
         C = C_new
     last = layers[layers.shape[0] - 1]
-    lo = node_start[last]
+    lo = block[base_start[last]]
     end = -1
     for s in range(S.shape[0]):
         if end < 0 or S[s] < S[end] or (S[s] == S[end] and C[s] < C[end]):
