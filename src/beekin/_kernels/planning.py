@@ -142,38 +142,45 @@ def programme(bases, base_start, layers, kmin, kcount, block, turn, wrap, cont, 
         for s in range(Ns):
             if S_new[s] >= least + 1.0:
                 needy += 1
-        if needy > 0:  # the switch candidates
+        if needy > 0:  # the switch candidates, from the nodes at the least switch count
             prev_q = np.empty((S.shape[0], n))
             layer_values(bases, kmin, kcount, block, turn, bp0, bp0 + A, prev_q)
             cur_q = np.empty((Ns, n))
             layer_values(bases, kmin, kcount, block, turn, bc0, bc0 + Bn, cur_q)
+            group = np.empty(S.shape[0], np.int64)
+            group_base = np.empty(S.shape[0], np.int64)
+            size = 0
+            for a in range(A):
+                ga = bp0 + a
+                for p in range(block[ga] - plo, block[ga + 1] - plo):
+                    if S[p] == least:
+                        group[size] = p
+                        group_base[size] = a
+                        size += 1
             for b in range(Bn):
                 g = bc0 + b
                 for c in range(block[g + 1] - block[g]):
                     s = block[g] + c - clo
                     if not S_new[s] >= least + 1.0:
                         continue
-                    for a in range(A):
-                        ga = bp0 + a
-                        for p in range(block[ga] - plo, block[ga + 1] - plo):
-                            if S[p] != least:
-                                continue
-                            total = 0.0
-                            flag = rejected[a, b]
-                            for j in range(n):
-                                d = cur_q[s, j] - prev_q[p, j]
-                                if cont[j]:
-                                    d -= TWO_PI * math.floor(d / TWO_PI + 0.5)
-                                ad = abs(d)
-                                total += weights[j] * ad
-                                if ad > bound[j]:
-                                    flag = True
-                            cand_s = least + (1.0 if flag else 0.0)
-                            cand_c = C[p] + total
-                            if cand_s < S_new[s] or (cand_s == S_new[s] and cand_c < C_new[s]):
-                                S_new[s] = cand_s
-                                C_new[s] = cand_c
-                                back[clo + s] = plo + p
+                    for e in range(size):
+                        p = group[e]
+                        total = 0.0
+                        flag = rejected[group_base[e], b]
+                        for j in range(n):
+                            d = cur_q[s, j] - prev_q[p, j]
+                            if cont[j]:
+                                d -= TWO_PI * math.floor(d / TWO_PI + 0.5)
+                            ad = abs(d)
+                            total += weights[j] * ad
+                            if ad > bound[j]:
+                                flag = True
+                        cand_s = least + (1.0 if flag else 0.0)
+                        cand_c = C[p] + total
+                        if cand_s < S_new[s] or (cand_s == S_new[s] and cand_c < C_new[s]):
+                            S_new[s] = cand_s
+                            C_new[s] = cand_c
+                            back[clo + s] = plo + p
         S = S_new
         C = C_new
     last = layers[layers.shape[0] - 1]
