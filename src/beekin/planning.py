@@ -432,6 +432,56 @@ def joined(ik, positions, rotations, i: int, j: int, qa, qb, bound, depth: int, 
     return check(0.0, 1.0, np.asarray(qa, dtype=float), np.asarray(qb, dtype=float), depth)
 
 
+def joined_closed_form(ik, positions, rotations, edges: list, depth: int) -> np.ndarray:
+    """joined for many steps of an arm with a closed form, at once: the 2 ** depth - 1 poses
+    evenly spaced between each step's two poses (the points bisection `depth` levels deep visits)
+    solved in one compiled call, and walked from qa to qb through the branch nearest the one
+    before, each sub-step within the bound. edges: (i, j, qa (n,), qb (n,), bound (n,) or None).
+    Returns (E,) bool; a step that fails this walk is tried again with `joined` (warm-started)."""
+    robot = ik.robot
+    turn_mask = turn_joints(robot)
+    count = 2 ** depth - 1
+    fractions = np.arange(1, count + 1) / (count + 1)
+    i = np.array([e[0] for e in edges])
+    j = np.array([e[1] for e in edges])
+    pts = ((1 - fractions)[None, :, None] * positions[i][:, None, :]
+           + fractions[None, :, None] * positions[j][:, None, :]).reshape(-1, 3)
+    rots = None
+    if rotations is not None:
+        from scipy.spatial.transform import Rotation
+
+        rel = Rotation.from_matrix(np.einsum("eji,ejk->eik", rotations[i], rotations[j])).as_rotvec()
+        turned = Rotation.from_rotvec((fractions[None, :, None] * rel[:, None, :]).reshape(-1, 3)).as_matrix()
+        rots = np.einsum("eij,ekjl->ekil", rotations[i], turned.reshape(len(edges), count, 3, 3)).reshape(-1, 3, 3)
+    every, _ = solution_layers(ik, np.ascontiguousarray(pts), None if rots is None else np.ascontiguousarray(rots))
+    E, n = len(edges), robot.dof
+    sizes = np.array([len(x) for x in every]).reshape(E, count)
+    width = max(int(sizes.max()), 1)
+    padded = np.full((E * count, width, n), np.nan)
+    for r, x in enumerate(every):
+        padded[r, :len(x)] = x
+    padded = padded.reshape(E, count, width, n)
+    qa = np.array([e[2] for e in edges], dtype=float)
+    qb = np.array([e[3] for e in edges], dtype=float)
+    whole = np.abs(_wrapped(robot, qb - qa, turn_mask)[0]).max(axis=1)
+    cap = np.array([e[4] if e[4] is not None else np.full(n, 2.0 * w + 1e-6) for e, w in zip(edges, whole)])
+    x = qa.copy()
+    ok = np.ones(E, dtype=bool)
+    rows = np.arange(E)
+    for k in range(count):
+        valid = np.arange(width)[None, :] < sizes[:, k][:, None]  # (E, width)
+        step = _wrapped(robot, np.where(valid[..., None], padded[:, k], x[:, None, :]) - x[:, None, :], turn_mask)[0]
+        far = np.where(valid, np.abs(step).max(axis=2), np.inf)
+        near = np.argmin(far, axis=1)
+        chosen = step[rows, near]
+        ok &= valid[rows, near] & np.all(np.abs(chosen) <= cap, axis=1)
+        x = x + chosen
+    ok &= np.all(np.abs(_wrapped(robot, qb - x, turn_mask)[0]) <= cap, axis=1)
+    for e in np.flatnonzero(~ok):  # tried again warm-started (a greedy walk can take the wrong one of two near branches)
+        ok[e] = joined(ik, positions, rotations, *edges[e], depth, True)
+    return ok
+
+
 # -------------------------------------------------------------------------------- the planner
 def plan(ik, positions=None, orientations=None, *, poses=None, rpy=None, rotvec=None, quat_order: str | None = None,
          q0=None, times=None, max_joint_speed=None, max_step=None, weights=None, check_depth: int = 2,
@@ -483,20 +533,26 @@ def plan(ik, positions=None, orientations=None, *, poses=None, rpy=None, rotvec=
             fresh = 0
             if check_depth > 0 and plans <= MAX_REPLANS:
                 offset = start_q is not None
+                keys, edges = [], []
                 for s in range(1, len(layers)):
                     key = (s, int(chosen_base[s - 1]), int(chosen_base[s]))
                     bound = None if step_bound is None else step_bound[s - 1 + offset]
                     d = np.abs(_actual(robot, chosen_q[s] - chosen_q[s - 1]))
-                    if bound is not None and np.any(d > bound):
-                        continue  # a switch already
-                    if key not in verdicts:
-                        checked += 1
-                        verdicts[key] = joined(ik, positions, rotations, layers[s - 1], layers[s], chosen_q[s - 1],
-                                               chosen_q[s], bound, int(check_depth), where == "closed form")
-                        if not verdicts[key]:
-                            rejected_count += 1
-                            rejected.setdefault(s, set()).add(key[1:])
-                            fresh += 1
+                    if (bound is not None and np.any(d > bound)) or key in verdicts:
+                        continue  # a switch already, or checked
+                    keys.append(key)
+                    edges.append((layers[s - 1], layers[s], chosen_q[s - 1], chosen_q[s], bound))
+                if edges and where == "closed form":
+                    found = joined_closed_form(ik, positions, rotations, edges, int(check_depth))
+                else:
+                    found = [joined(ik, positions, rotations, *edge, int(check_depth)) for edge in edges]
+                for key, verdict in zip(keys, found):
+                    checked += 1
+                    verdicts[key] = bool(verdict)
+                    if not verdict:
+                        rejected_count += 1
+                        rejected.setdefault(key[0], set()).add(key[1:])
+                        fresh += 1
             if fresh == 0:
                 break
         q[layers] = chosen_q

@@ -58,6 +58,8 @@ def programme(bases, base_start, layers, kmin, kcount, block, turn, wrap, cont, 
     S = S0.copy()
     C = C0.copy()
     offsets = np.empty(t, np.int64)
+    prev_q = np.empty((0, n))
+    prev_layer = -1
     for step in range(1, layers.shape[0]):
         p_layer = layers[step - 1]
         c_layer = layers[step]
@@ -101,11 +103,15 @@ def programme(bases, base_start, layers, kmin, kcount, block, turn, wrap, cont, 
         C_new = np.full(Ns, np.inf)
         for b in range(Bn):
             g = bc0 + b
+            for u in range(t):
+                offsets[u] = kmin[g, u]
             for c in range(block[g + 1] - block[g]):
-                rest = c
-                for u in range(t - 1, -1, -1):
-                    offsets[u] = kmin[g, u] + rest % kcount[g, u]
-                    rest //= kcount[g, u]
+                if c > 0:  # the next copy: offsets counted up, the last turn joint fastest
+                    for u in range(t - 1, -1, -1):
+                        offsets[u] += 1
+                        if offsets[u] < kmin[g, u] + kcount[g, u]:
+                            break
+                        offsets[u] = kmin[g, u]
                 s = block[g] + c - clo
                 best_s = np.inf
                 best_c = np.inf
@@ -143,8 +149,9 @@ def programme(bases, base_start, layers, kmin, kcount, block, turn, wrap, cont, 
             if S_new[s] >= least + 1.0:
                 needy += 1
         if needy > 0:  # the switch candidates, from the nodes at the least switch count
-            prev_q = np.empty((S.shape[0], n))
-            layer_values(bases, kmin, kcount, block, turn, bp0, bp0 + A, prev_q)
+            if prev_layer != p_layer:
+                prev_q = np.empty((S.shape[0], n))
+                layer_values(bases, kmin, kcount, block, turn, bp0, bp0 + A, prev_q)
             cur_q = np.empty((Ns, n))
             layer_values(bases, kmin, kcount, block, turn, bc0, bc0 + Bn, cur_q)
             group = np.empty(S.shape[0], np.int64)
@@ -181,6 +188,8 @@ def programme(bases, base_start, layers, kmin, kcount, block, turn, wrap, cont, 
                             S_new[s] = cand_s
                             C_new[s] = cand_c
                             back[clo + s] = plo + p
+            prev_q = cur_q  # the next step's layer before, already decoded
+            prev_layer = c_layer
         S = S_new
         C = C_new
     last = layers[layers.shape[0] - 1]
