@@ -154,40 +154,55 @@ def programme(bases, base_start, layers, kmin, kcount, block, turn, wrap, cont, 
                 layer_values(bases, kmin, kcount, block, turn, bp0, bp0 + A, prev_q)
             cur_q = np.empty((Ns, n))
             layer_values(bases, kmin, kcount, block, turn, bc0, bc0 + Bn, cur_q)
-            group = np.empty(S.shape[0], np.int64)
-            group_base = np.empty(S.shape[0], np.int64)
-            size = 0
+            # below a half turn in every turn joint a pair within the bound is a translation
+            # candidate already, so a switch candidate costs a switch and at least the travel of
+            # its bases' wrapped difference: a base (or a node) whose travel so far plus that is
+            # no better than what a node has is skipped (exact)
+            small = True
+            for u in range(t):
+                if not bound[turn[u]] < math.pi:
+                    small = False
+            least_c = np.full(A, np.inf)  # the least travel so far at the least switch count, per base
             for a in range(A):
                 ga = bp0 + a
                 for p in range(block[ga] - plo, block[ga + 1] - plo):
-                    if S[p] == least:
-                        group[size] = p
-                        group_base[size] = a
-                        size += 1
+                    if S[p] == least and C[p] < least_c[a]:
+                        least_c[a] = C[p]
             for b in range(Bn):
                 g = bc0 + b
                 for c in range(block[g + 1] - block[g]):
                     s = block[g] + c - clo
                     if not S_new[s] >= least + 1.0:
                         continue
-                    for e in range(size):
-                        p = group[e]
-                        total = 0.0
-                        flag = rejected[group_base[e], b]
-                        for j in range(n):
-                            d = cur_q[s, j] - prev_q[p, j]
-                            if cont[j]:
-                                d -= TWO_PI * math.floor(d / TWO_PI + 0.5)
-                            ad = abs(d)
-                            total += weights[j] * ad
-                            if ad > bound[j]:
-                                flag = True
-                        cand_s = least + (1.0 if flag else 0.0)
-                        cand_c = C[p] + total
-                        if cand_s < S_new[s] or (cand_s == S_new[s] and cand_c < C_new[s]):
-                            S_new[s] = cand_s
-                            C_new[s] = cand_c
-                            back[clo + s] = plo + p
+                    for a in range(A):
+                        if least_c[a] == np.inf:
+                            continue
+                        prunes = small and S_new[s] == least + 1.0
+                        if prunes and least_c[a] + cost[a, b] >= C_new[s]:
+                            continue
+                        ga = bp0 + a
+                        for p in range(block[ga] - plo, block[ga + 1] - plo):
+                            if S[p] != least:
+                                continue
+                            if prunes and C[p] + cost[a, b] >= C_new[s]:
+                                continue
+                            total = 0.0
+                            flag = rejected[a, b]
+                            for j in range(n):
+                                d = cur_q[s, j] - prev_q[p, j]
+                                if cont[j]:
+                                    d -= TWO_PI * math.floor(d / TWO_PI + 0.5)
+                                ad = abs(d)
+                                total += weights[j] * ad
+                                if ad > bound[j]:
+                                    flag = True
+                            cand_s = least + (1.0 if flag else 0.0)
+                            cand_c = C[p] + total
+                            if cand_s < S_new[s] or (cand_s == S_new[s] and cand_c < C_new[s]):
+                                S_new[s] = cand_s
+                                C_new[s] = cand_c
+                                back[clo + s] = plo + p
+                                prunes = small and S_new[s] == least + 1.0
             prev_q = cur_q  # the next step's layer before, already decoded
             prev_layer = c_layer
         S = S_new
