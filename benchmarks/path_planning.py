@@ -94,38 +94,47 @@ def reference(robot, layers, q0, bound):
     return int(S.min()), float(C[end].min())
 
 
-def run_path(label, robot, poses, q0, bound, samples):
+def run_path(label, robot, poses, q0, bound, samples, repeats):
     m = len(poses)
     ets = rtb_ets(robot)
-    results = {}
+
+    def planned(depth):
+        plan = beekin.plan_path(robot, poses=poses, q0=q0, max_step=bound, samples=samples, check_depth=depth)
+        notes = f"switches {len(plan.switches)}" + (f", bisected {plan.checked}, rejected {plan.rejected}" if depth else "")
+        return plan.q, notes
+
+    def followed():
+        return beekin.solve_path(robot, poses=poses, q0=q0, max_step=bound).q, ""
+
+    def toolbox():
+        out, prev = [], q0
+        for T in poses:
+            prev = np.asarray(ets.ik_LM(T, q0=prev, tol=1e-10, joint_limits=True, ilimit=30, slimit=100)[0], dtype=float)
+            out.append(prev)
+        return np.array(out), ""
+
+    methods = {"plan_path": lambda: planned(2), "plan_path (no bisection)": lambda: planned(0),
+               "solve_path": followed}
+    if ets is not None:
+        methods["rtb ik_LM(q0=prev)"] = toolbox
     # warm-up (compile / load every kernel) on the first poses
     beekin.solve_path(robot, poses=poses[:3], q0=q0, max_step=bound)
     beekin.plan_path(robot, poses=poses[:3], q0=q0, max_step=bound, samples=samples)
-    for name in ("plan_path", "plan_path (no bisection)", "solve_path", "rtb ik_LM(q0=prev)"):
-        start = time.perf_counter()
-        if name == "plan_path":
-            plan = beekin.plan_path(robot, poses=poses, q0=q0, max_step=bound, samples=samples)
-            q, extra = plan.q, f"switches {len(plan.switches)}, bisected {plan.checked}, rejected {plan.rejected}"
-        elif name == "plan_path (no bisection)":
-            bare = beekin.plan_path(robot, poses=poses, q0=q0, max_step=bound, samples=samples, check_depth=0)
-            q, extra = bare.q, f"switches {len(bare.switches)}"
-        elif name == "solve_path":
-            q, extra = beekin.solve_path(robot, poses=poses, q0=q0, max_step=bound).q, ""
-        else:
-            if ets is None:
-                continue
-            out, prev = [], q0
-            for T in poses:
-                prev = np.asarray(ets.ik_LM(T, q0=prev, tol=1e-10, joint_limits=True, ilimit=30, slimit=100)[0], dtype=float)
-                out.append(prev)
-            q, extra = np.array(out), ""
-        wall = time.perf_counter() - start
+    walls = {name: [] for name in methods}
+    answers = {}
+    for _ in range(repeats):  # interleaved rounds, the best wall of each kept
+        for name, method in methods.items():
+            start = time.perf_counter()
+            answers[name] = method()
+            walls[name].append(time.perf_counter() - start)
+    results = {}
+    for name, (q, extra) in answers.items():
         err = np.abs(beekin.fk_batch(robot, np.nan_to_num(q)) - poses).max()
-        results[name] = (above(q, q0, bound), travel(q, q0), wall / m * 1e6, err, extra)
+        results[name] = (above(q, q0, bound), travel(q, q0), min(walls[name]) / m * 1e6, err, extra)
     layers, where = solution_layers(beekin.IK(robot), np.ascontiguousarray(poses[:, :3, 3]),
                                     np.ascontiguousarray(poses[:, :3, :3]), samples=samples, q0=q0)
     truth = reference(robot, layers, q0, bound)
-    print(f"\n{label}: {m} poses, bound {bound} rad per step per joint; solutions: {where}, "
+    print(f"\n{label}: {m} poses, bound {bound} rad per step per joint, best of {repeats}; solutions: {where}, "
           f"{np.mean([len(x) for x in layers]):.1f} per pose before 2 pi copies")
     print(f"  ground truth (explicit all-pairs programme over the same solutions): {truth[0]} steps above the bound, "
           f"travel {truth[1]:.4f} rad")
@@ -135,7 +144,7 @@ def run_path(label, robot, poses, q0, bound, samples):
         print(f"  {name:28s} {n_above:13d} {trav:13.4f} {100 * (trav / truth[1] - 1):+8.2f}% {per:9.1f} {err:10.1e}  {extra}")
 
 
-def run_long(m, repeats=2):
+def run_long(m, repeats):
     robot = beekin.load_robot("ur5")
     t = np.linspace(0.0, 1.0, m)[:, None]
     a = np.array([0.3, -1.3, 1.5, -0.6, 1.0, 0.2])
@@ -144,19 +153,24 @@ def run_long(m, repeats=2):
     poses = beekin.fk_batch(robot, q)
     bound = 3 * np.abs(np.diff(q, axis=0)).max()
     beekin.plan_path(robot, poses=poses[:3], q0=q[0], max_step=bound)
-    for depth in (2, 0):
-        walls = []
-        for _ in range(repeats):
+    walls = {2: [], 0: [], "solve_path": []}
+    plans = {}
+    for _ in range(repeats):  # interleaved rounds
+        for depth in (2, 0):
             start = time.perf_counter()
-            plan = beekin.plan_path(robot, poses=poses, q0=q[0], max_step=bound, check_depth=depth)
-            walls.append(time.perf_counter() - start)
+            plans[depth] = beekin.plan_path(robot, poses=poses, q0=q[0], max_step=bound, check_depth=depth)
+            walls[depth].append(time.perf_counter() - start)
         start = time.perf_counter()
         followed = beekin.solve_path(robot, poses=poses, q0=q[0], max_step=bound)
-        sp = time.perf_counter() - start
-        print(f"UR5 smooth path, {m} poses, check_depth {depth}: plan_path {min(walls):.3f} s "
-              f"({min(walls) / m * 1e6:.0f} us/pose, {plan.solutions.mean():.0f} nodes per pose, success {plan.success}, "
-              f"max |q - q_true| {np.abs(plan.q - q).max():.1e}); solve_path {sp:.3f} s ({sp / m * 1e6:.0f} us/pose, "
-              f"ok {followed.ok})")
+        walls["solve_path"].append(time.perf_counter() - start)
+    sp = min(walls["solve_path"])
+    print(f"UR5 smooth path, {m} poses, bound {bound:.4f} rad, best of {repeats}: solve_path {sp:.3f} s "
+          f"({sp / m * 1e6:.0f} us/pose, ok {followed.ok})")
+    for depth in (2, 0):
+        plan, wall = plans[depth], min(walls[depth])
+        print(f"  plan_path check_depth {depth}: {wall:.3f} s ({wall / m * 1e6:.0f} us/pose, "
+              f"{plan.solutions.mean():.0f} nodes per pose, success {plan.success}, "
+              f"max |q - q_true| {np.abs(plan.q - q).max():.1e})")
 
 
 def main() -> None:
@@ -164,16 +178,17 @@ def main() -> None:
     parser.add_argument("--poses", type=int, default=200)
     parser.add_argument("--samples", type=int, default=32, help="self-motion samples of the 7-joint arm")
     parser.add_argument("--long", type=int, default=2000, help="poses of the long UR5 path (0: skip)")
+    parser.add_argument("--repeats", type=int, default=3, help="interleaved rounds; the best wall of each is kept")
     args = parser.parse_args()
     cases = [("UR5 line through the wrist singularity", ur5_wrist_line, 0.05),
              ("PUMA 560 loop across the elbow boundary", puma_elbow_loop, 0.1),
              ("Panda arc near its joint limits", panda_arc_near_limits, 0.05)]
     for label, build, bound in cases:
         robot, poses, q0 = build(args.poses)
-        run_path(label, robot, poses, q0, bound, args.samples)
+        run_path(label, robot, poses, q0, bound, args.samples, args.repeats)
     if args.long:
         print()
-        run_long(args.long)
+        run_long(args.long, args.repeats)
 
 
 if __name__ == "__main__":
