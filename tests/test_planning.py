@@ -310,3 +310,21 @@ def test_the_interpolated_poses_follow_the_geodesic():
         p, R = _interpolated(np.zeros(3), Ra, np.ones(3), rv, 0.25)
         np.testing.assert_allclose(p, 0.25)
         np.testing.assert_allclose(R, Ra @ Rotation.from_rotvec(0.25 * angle * axis).as_matrix(), atol=1e-9)
+
+
+def test_a_windowed_plan_joins_its_windows_and_reports_switches_where_they_are():
+    robot = beekin.load_robot("ur5")
+    first = trajectory(UR5_A, UR5_B, 23)
+    second = trajectory(UR5_B + [1.0, 0.5, -0.6, 0.4, -0.5, 0.8], UR5_B + [1.2, 0.6, -0.7, 0.5, -0.4, 1.0], 19)
+    q = np.vstack([first, second])  # a forced switch into pose 23
+    poses = beekin.fk_batch(robot, q)
+    times = np.arange(len(q)) * 0.1
+    whole = beekin.plan_path(robot, poses=poses, q0=q[0], times=times, max_joint_speed=2.0)
+    for window in (5, 8, 23):
+        windowed = beekin.plan_path(robot, poses=poses, q0=q[0], times=times, max_joint_speed=2.0, window=window)
+        np.testing.assert_allclose(windowed.q, whole.q, atol=1e-9)
+        assert windowed.switch_indices == whole.switch_indices == [23]
+        assert windowed.travel == pytest.approx(whole.travel, rel=1e-12)
+        assert f"planned {window} poses at a time" in windowed.message
+    with pytest.raises(InvalidInputError, match="window must be at least 2"):
+        beekin.plan_path(robot, poses=poses, window=1)

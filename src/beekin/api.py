@@ -208,7 +208,7 @@ def solve_path(robot, positions=None, orientations=None, *, poses=None, rpy=None
 def plan_path(robot, positions=None, orientations=None, *, poses=None, rpy=None, rotvec=None,
               quat_order: str | None = None, q0=None, times=None, max_joint_speed=None, max_step=None, weights=None,
               check_depth: int = 2, singular_tol: float = 1e-3, free_joint: int | None = None, samples: int = 32,
-              solver: str = "hybrid", seed=0, tol: float = 1e-6, rot_tol: float = 1e-6, tool=None,
+              window: int | None = None, solver: str = "hybrid", seed=0, tol: float = 1e-6, rot_tol: float = 1e-6, tool=None,
               orientation_weight: float = 0.1, position_weight: float = 1.0, **params):
     """Plan a path of poses across every solution -> beekin.planning.PathPlan (targets as solve_path).
 
@@ -221,11 +221,13 @@ def plan_path(robot, positions=None, orientations=None, *, poses=None, rpy=None,
     pose 0 bounded as the first step). Each chosen step within its bound is bisected `check_depth`
     levels (interpolated poses solved warm-started; a pair that does not join counts as a switch and
     the path is planned again); poses with sigma_min of the Jacobian below singular_tol are flagged.
+    window: plan at most this many poses at a time (plus window // 4 of look-ahead, each window held
+    to the last configuration of the one before): memory bounded by the window, not the path.
     """
     return cached(robot, solver, tol, rot_tol, orientation_weight, position_weight, tool, params=params).plan_path(
         positions, orientations, poses=poses, rpy=rpy, rotvec=rotvec, quat_order=quat_order, q0=q0, times=times,
         max_joint_speed=max_joint_speed, max_step=max_step, weights=weights, check_depth=check_depth,
-        singular_tol=singular_tol, free_joint=free_joint, samples=samples, seed=seed)
+        singular_tol=singular_tol, free_joint=free_joint, samples=samples, seed=seed, window=window)
 
 
 _IK_OPTIONS = ("q_ref", "posture_weight", "limit_margin_weight", "scene", "self_collision", "geometry")

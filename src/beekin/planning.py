@@ -485,9 +485,11 @@ def joined_closed_form(ik, positions, rotations, edges: list, depth: int) -> np.
 # -------------------------------------------------------------------------------- the planner
 def plan(ik, positions=None, orientations=None, *, poses=None, rpy=None, rotvec=None, quat_order: str | None = None,
          q0=None, times=None, max_joint_speed=None, max_step=None, weights=None, check_depth: int = 2,
-         singular_tol: float = SINGULAR_TOL, free_joint: int | None = None, samples: int = 32, seed=0) -> PathPlan:
+         singular_tol: float = SINGULAR_TOL, free_joint: int | None = None, samples: int = 32, seed=0,
+         window: int | None = None) -> PathPlan:
     """beekin.IK.plan_path: the path through every solution of m poses (see the module and
-    beekin.plan_path)."""
+    beekin.plan_path). window: plan at most this many poses at once, plus window // 4 poses of
+    look-ahead (bounded memory; each window starts from the last configuration of the one before)."""
     positions, rotations = stacked_targets(positions, orientations, poses=poses, rpy=rpy, rotvec=rotvec,
                                            quat_order=quat_order)
     robot = ik.robot
@@ -499,9 +501,83 @@ def plan(ik, positions=None, orientations=None, *, poses=None, rpy=None, rotvec=
         raise InvalidInputError(f"check_depth must be an integer >= 0 (0: no continuity check); got {check_depth!r}")
     singular_tol = _validate.as_positive(singular_tol, "singular_tol")
     samples = _validate.as_count(samples, "samples", error=InvalidInputError)
+    window = _validate.as_count(window, "window", optional=True, error=InvalidInputError)
+    if window is not None and window < 2:
+        raise InvalidInputError(f"window must be at least 2 poses; got {window}")
+    q0_bound = None
+    if start_q is not None and (bounds is not None or max_step is not None):
+        q0_bound = bounds[0] if m > 1 and bounds is not None else (
+            np.full(n, np.inf) if max_step is None else _positive_vector(max_step, n, "max_step"))
     clock = time.perf_counter()
+    options = dict(check_depth=int(check_depth), free_joint=free_joint, samples=samples, seed=seed)
+    if window is None or m <= window:
+        piece = _plan_piece(ik, positions, rotations, start_q, None, bounds, q0_bound, w, **options)
+        q, switches, unreachable, node_counts, checked, rejected, plans, where = piece
+    else:
+        q = np.full((m, n), np.nan)
+        switches, unreachable, node_counts = [], [], np.zeros(m, dtype=np.int64)
+        checked = rejected = plans = 0
+        ahead = window // 4
+        a, held, resume = 0, None, start_q
+        while a < m:
+            b = min(m, a + window)
+            top = min(m, b + ahead)
+            if held is None:  # the first window (or one after an unreachable pose): from q0 / the last reached
+                part = _plan_piece(ik, positions[a:top], None if rotations is None else rotations[a:top], resume,
+                                   None, None if bounds is None else bounds[a:top - 1], q0_bound if a == 0 else None,
+                                   w, **options)
+                shift = a
+            else:  # pose a - 1 held at the configuration chosen for it
+                part = _plan_piece(ik, positions[a - 1:top], None if rotations is None else rotations[a - 1:top], None,
+                                   held, None if bounds is None else bounds[a - 1:top - 1], None, w, **options)
+                shift = a - 1
+            pq, psw, pun, pnodes, pc, pr, pp, where = part
+            keep = slice(a - shift, b - shift)
+            q[a:b] = pq[keep]
+            node_counts[a:b] = pnodes[keep]
+            switches += [Switch(sw.index + shift, sw.joints, sw.size, sw.reason) for sw in psw
+                         if a <= sw.index + shift < b]
+            unreachable += [i + shift for i in pun if a <= i + shift < b]
+            checked, rejected, plans = checked + pc, rejected + pr, plans + pp
+            held = q[b - 1].copy() if np.all(np.isfinite(q[b - 1])) else None
+            reached = np.flatnonzero(np.all(np.isfinite(q[:b]), axis=1))
+            resume = q[reached[-1]].copy() if reached.size else start_q
+            a = b
+        where += f", planned {window} poses at a time with {ahead} of look-ahead"
+        unreachable = tuple(unreachable)
+    steps = np.abs(np.diff(q, axis=0)).max(axis=1) if m > 1 else np.zeros(0)
+    travel = float(np.nansum(np.abs(np.diff(q, axis=0)) * w))
+    reached = np.flatnonzero(np.all(np.isfinite(q), axis=1))
+    if start_q is not None and reached.size:
+        travel += float((np.abs(q[reached[0]] - start_q) * w).sum())
+    sigma = _sigma_min(ik, q, rotations is not None)
+    singular = sigma < singular_tol
+    elapsed = time.perf_counter() - clock
+    success = not unreachable and not switches
+    if success:
+        message = f"{m} poses planned without a switch ({where}; {checked} steps bisected)"
+    else:
+        parts = []
+        if unreachable:
+            parts.append(f"{len(unreachable)} poses without a solution (first {unreachable[0]})")
+        if switches:
+            parts.append(f"{len(switches)} switches (first into pose {switches[0].index})")
+        message = "; ".join(parts) + f" ({where})"
+    return PathPlan(q, steps, bounds, switches, singular, sigma, travel, success, unreachable, node_counts, checked,
+                    rejected, plans, elapsed, tuple(robot.joint_names), robot.name, ik.options["solver"], message)
+
+
+def _plan_piece(ik, positions, rotations, start_q, held, bounds, q0_bound, w, *, check_depth, free_joint, samples, seed):
+    """Plan poses positions (m, 3), rotations (m, 3, 3) or None: from start_q (n,) (its step to pose
+    0 bounded by q0_bound (n,)) or with pose 0 held at `held` (n,) (a window after the first), under
+    bounds (m - 1, n) or None. Returns (q (m, n), switches, unreachable, nodes per pose (m,),
+    checked, rejected, plans, where the solutions came from)."""
+    robot = ik.robot
+    m, n = len(positions), robot.dof
     per_pose, where = solution_layers(ik, positions, rotations, free_joint=free_joint, samples=samples, seed=seed,
-                                      q0=start_q)
+                                      q0=start_q if held is None else held)
+    if held is not None:
+        per_pose[0] = np.asarray(held, dtype=float)[None, :]
     counts = np.array([len(x) for x in per_pose])
     layers = [int(i) for i in np.flatnonzero(counts > 0)]
     unreachable = tuple(int(i) for i in np.flatnonzero(counts == 0))
@@ -511,18 +587,23 @@ def plan(ik, positions=None, orientations=None, *, poses=None, rpy=None, rotvec=
     node_counts = np.zeros(m, dtype=np.int64)
     step_bound = None
     if layers:
-        bases = np.concatenate([per_pose[i] for i in range(m)]) if m else np.empty((0, n))
+        bases = np.concatenate([per_pose[i] for i in range(m)])
         base_start = np.concatenate([[0], np.cumsum(counts)])
         nodes = _expand(robot, bases, base_start)
+        if held is not None:  # the held configuration itself, not its 2 pi copies
+            nodes.kmin[0] = 0
+            nodes.kcount[0] = 1
+            nodes.block[:] = np.concatenate([[0], np.cumsum(nodes.kcount.prod(axis=1))])
         node_counts = np.array([nodes.layer_count(i) for i in range(m)], dtype=np.int64)
         # the bound of each step between reachable poses (a gap's steps added up), q0's step first
         if bounds is not None:
             sums = np.vstack([np.zeros((1, n)), np.cumsum(bounds, axis=0)])
             step_bound = [sums[b] - sums[a] for a, b in zip(layers[:-1], layers[1:])]
             if start_q is not None:
-                step_bound.insert(0, bounds[0] if m > 1 else np.full(n, np.inf) if max_step is None
-                                  else _positive_vector(max_step, n, "max_step"))
+                step_bound.insert(0, q0_bound)
             step_bound = np.array(step_bound).reshape(-1, n)
+        elif start_q is not None and q0_bound is not None:
+            step_bound = np.vstack([q0_bound, np.full((len(layers) - 1, n), np.inf)])
         rejected: dict = {}
         verdicts: dict = {}
         while True:
@@ -578,25 +659,7 @@ def plan(ik, positions=None, orientations=None, *, poses=None, rpy=None, rotvec=
                 switches.append(Switch(layers[s], tuple(int(x) for x in over), float(d.max()), "bound"))
             elif verdicts.get((s, int(chosen_base[s - 1]), int(chosen_base[s]))) is False:
                 switches.append(Switch(layers[s], (), float(d.max()), "not continuous"))
-    steps = np.abs(np.diff(q, axis=0)).max(axis=1) if m > 1 else np.zeros(0)
-    travel = float(np.nansum(np.abs(np.diff(q, axis=0)) * w))
-    if start_q is not None and layers:
-        travel += float((np.abs(q[layers[0]] - start_q) * w).sum())
-    sigma = _sigma_min(ik, q, rotations is not None)
-    singular = sigma < singular_tol
-    elapsed = time.perf_counter() - clock
-    success = not unreachable and not switches
-    if success:
-        message = f"{m} poses planned without a switch ({where}; {checked} steps bisected)"
-    else:
-        parts = []
-        if unreachable:
-            parts.append(f"{len(unreachable)} poses without a solution (first {unreachable[0]})")
-        if switches:
-            parts.append(f"{len(switches)} switches (first into pose {switches[0].index})")
-        message = "; ".join(parts) + f" ({where})"
-    return PathPlan(q, steps, bounds, switches, singular, sigma, travel, success, unreachable, node_counts, checked,
-                    rejected_count, plans, elapsed, tuple(robot.joint_names), robot.name, ik.options["solver"], message)
+    return q, switches, unreachable, node_counts, checked, rejected_count, plans, where
 
 
 def _sigma_min(ik, q: np.ndarray, full: bool) -> np.ndarray:

@@ -20,6 +20,9 @@ def add_plan_arguments(p) -> None:
                    help="with --plan: the table's column of pose times [s] (strictly increasing)")
     p.add_argument("--check-depth", type=int, default=2,
                    help="with --plan: bisection levels of each chosen step's continuity check (0: none; default 2)")
+    p.add_argument("--window", type=int, default=None, metavar="N",
+                   help="with --plan: plan N poses at a time (plus N/4 of look-ahead): the planner's memory bounded "
+                        "by N, not the path (the table itself is still read whole)")
 
 
 def cmd_plan_path(args: argparse.Namespace, frame_of, writer_of, read_all) -> int:
@@ -46,7 +49,7 @@ def cmd_plan_path(args: argparse.Namespace, frame_of, writer_of, read_all) -> in
     if speed is not None and len(speed) == 1:
         speed = speed[0]
     plan = plan_path(robot, table.positions, table.quaternions, quat_order="wxyz", q0=args.q0, times=times,
-                     max_joint_speed=speed, max_step=args.max_step, check_depth=args.check_depth,
+                     max_joint_speed=speed, max_step=args.max_step, check_depth=args.check_depth, window=args.window,
                      solver=args.solver, seed=args.seed, tol=args.tol, rot_tol=args.rot_tol, tool=args.tool,
                      orientation_weight=args.rot_weight, **solver_params(args))
     m = len(plan.q)
