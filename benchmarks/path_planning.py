@@ -7,7 +7,8 @@ Paths (each built from a real motion, m poses, a per-step bound on every joint):
   0, its wrist singularity;
 - PUMA 560, a closed loop in joint space whose elbow angle crosses the stretched-arm value (the
   boundary between elbow up and elbow down), as poses;
-- Panda, an arc with joints 4 and 6 within a few hundredths of a radian of their limits.
+- Panda, an arc with joints 4 and 6 within a few hundredths of a radian of their limits;
+- smooth random joint paths on two example-robot-data URDF arms (a UR5, a 7-joint xArm 7).
 
 Figures per method: steps above the bound, the plan's switches, total joint travel sum |dq| [rad],
 and wall time per pose. The ground truth is the same lexicographic programme (fewest steps above the
@@ -68,6 +69,31 @@ def panda_arc_near_limits(m):
     q = np.stack([0.2 + 0.6 * t, 0.3 + 0.2 * np.sin(np.pi * t), -0.2 + 0.3 * t, hi[3] - 0.03 - 0.02 * np.sin(np.pi * t),
                   0.1 + 0.4 * t, lo[5] + 0.04 + 0.03 * np.sin(np.pi * t), 0.5 - 0.8 * t], axis=1)
     return robot, beekin.fk_batch(robot, q), q[0]
+
+
+def example_robots_dir():
+    from importlib import metadata
+
+    dist = metadata.distribution("example-robot-data")
+    return Path(dist.locate_file("cmeel.prefix/share/example-robot-data/robots"))
+
+
+def urdf_random_path(spec, seed):
+    """A smooth random joint path (three sines per joint, amplitudes up to 0.3 rad, inside the limits
+    by 0.1 rad) on an example-robot-data arm, as poses; returns a builder of m poses."""
+    def build(m):
+        rel, *frames = spec
+        robot = beekin.load_robot(":".join([str(example_robots_dir() / rel), *frames]))
+        rng = np.random.default_rng(seed)
+        lo, hi = robot.lower + 0.4, robot.upper - 0.4
+        centre = lo + rng.random(robot.dof) * (hi - lo)
+        t = np.linspace(0.0, 1.0, m)[:, None]
+        amp = rng.uniform(0.0, 0.1, (3, robot.dof))
+        freq = rng.uniform(0.5, 2.0, (3, robot.dof))
+        phase = rng.uniform(0, 2 * np.pi, (3, robot.dof))
+        q = centre + sum(amp[k] * np.sin(2 * np.pi * freq[k] * t + phase[k]) for k in range(3))
+        return robot, beekin.fk_batch(robot, q), q[0]
+    return build
 
 
 def travel(q, q0):
@@ -182,7 +208,11 @@ def main() -> None:
     args = parser.parse_args()
     cases = [("UR5 line through the wrist singularity", ur5_wrist_line, 0.05),
              ("PUMA 560 loop across the elbow boundary", puma_elbow_loop, 0.1),
-             ("Panda arc near its joint limits", panda_arc_near_limits, 0.05)]
+             ("Panda arc near its joint limits", panda_arc_near_limits, 0.05),
+             ("UR5 URDF (example-robot-data), smooth random path",
+              urdf_random_path(("ur_description/urdf/ur5_robot.urdf", "base_link", "tool0"), 1), 0.05),
+             ("xArm 7 URDF (example-robot-data), smooth random path",
+              urdf_random_path(("xarm_description/urdf/xarm7.urdf",), 2), 0.05)]
     for label, build, bound in cases:
         robot, poses, q0 = build(args.poses)
         run_path(label, robot, poses, q0, bound, args.samples, args.repeats)

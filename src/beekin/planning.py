@@ -669,7 +669,11 @@ def _sigma_min(ik, q: np.ndarray, full: bool) -> np.ndarray:
     rows = 6 if full else 3
     out = np.full(len(q), np.inf)
     ok = np.flatnonzero(np.all(np.isfinite(q), axis=1))
-    if ok.size:
-        J = np.stack([jacobian(robot, q[i], ik.options["tool"])[:rows] for i in ok])
-        out[ok] = np.linalg.svd(J, compute_uv=False)[:, -1]
+    for lo in range(0, ok.size, SIGMA_CHUNK):  # in pieces: memory stays bounded on a long path
+        part = ok[lo:lo + SIGMA_CHUNK]
+        J = np.stack([jacobian(robot, q[i], ik.options["tool"])[:rows] for i in part])
+        out[part] = np.linalg.svd(J, compute_uv=False)[:, -1]
     return out
+
+
+SIGMA_CHUNK = 4096  # poses whose Jacobians are stacked at a time (_sigma_min)
