@@ -19,7 +19,8 @@ Then the time per pose of plan_path on long smooth UR5 paths.
     python benchmarks/path_planning.py            # the three paths, 200 poses each
     python benchmarks/path_planning.py --long 10000
 
-Needs the `bench` extra (roboticstoolbox). TRAC-IK (pytracik) is not installed here: not run.
+Needs the `bench` extra (roboticstoolbox; its models are matched to the zoo arms, not to the URDF
+arms, which run without it). TRAC-IK (pytracik) is not installed here: not run.
 """
 
 from __future__ import annotations
@@ -120,9 +121,9 @@ def reference(robot, layers, q0, bound):
     return int(S.min()), float(C[end].min())
 
 
-def run_path(label, robot, poses, q0, bound, samples, repeats):
+def run_path(label, robot, poses, q0, bound, samples, repeats, toolbox_model=True):
     m = len(poses)
-    ets = rtb_ets(robot)
+    ets = rtb_ets(robot) if toolbox_model else None  # (a URDF arm: no toolbox model matched to its frames)
 
     def planned(depth):
         plan = beekin.plan_path(robot, poses=poses, q0=q0, max_step=bound, samples=samples, check_depth=depth)
@@ -206,16 +207,16 @@ def main() -> None:
     parser.add_argument("--long", type=int, default=2000, help="poses of the long UR5 path (0: skip)")
     parser.add_argument("--repeats", type=int, default=3, help="interleaved rounds; the best wall of each is kept")
     args = parser.parse_args()
-    cases = [("UR5 line through the wrist singularity", ur5_wrist_line, 0.05),
-             ("PUMA 560 loop across the elbow boundary", puma_elbow_loop, 0.1),
-             ("Panda arc near its joint limits", panda_arc_near_limits, 0.05),
+    cases = [("UR5 line through the wrist singularity", ur5_wrist_line, 0.05, True),
+             ("PUMA 560 loop across the elbow boundary", puma_elbow_loop, 0.1, True),
+             ("Panda arc near its joint limits", panda_arc_near_limits, 0.05, True),
              ("UR5 URDF (example-robot-data), smooth random path",
-              urdf_random_path(("ur_description/urdf/ur5_robot.urdf", "base_link", "tool0"), 1), 0.05),
+              urdf_random_path(("ur_description/urdf/ur5_robot.urdf", "base_link", "tool0"), 1), 0.05, False),
              ("xArm 7 URDF (example-robot-data), smooth random path",
-              urdf_random_path(("xarm_description/urdf/xarm7.urdf",), 2), 0.05)]
-    for label, build, bound in cases:
+              urdf_random_path(("xarm_description/urdf/xarm7.urdf",), 2), 0.05, False)]
+    for label, build, bound, toolbox_model in cases:
         robot, poses, q0 = build(args.poses)
-        run_path(label, robot, poses, q0, bound, args.samples, args.repeats)
+        run_path(label, robot, poses, q0, bound, args.samples, args.repeats, toolbox_model)
     if args.long:
         print()
         run_long(args.long, args.repeats)

@@ -213,8 +213,9 @@ def plan_path(robot, positions=None, orientations=None, *, poses=None, rpy=None,
     """Plan a path of poses across every solution -> beekin.planning.PathPlan (targets as solve_path).
 
     Every pose's solutions (the closed form's branches, solve_all's searches, or for a 7-joint arm
-    `samples` values of its free joint `free_joint`, by default one whose locked chain has a closed
-    form), with their in-limit 2 pi copies, and the path through them with the fewest switches
+    `samples` values of its free joint `free_joint`, by default the one whose locked chain, solved in
+    closed form, has the most solutions at pose 0, beside warm-started tracks), with their in-limit
+    2 pi copies, and the path through them with the fewest switches
     (steps above the bound), then the least travel sum_j weights_j |dq_j| [rad or m]. The bound of a
     step: max_step [rad or m] (a number or (n,)), and/or max_joint_speed (n,) [rad/s] times the step's
     duration from times (m,) [s]; none: every step allowed. q0 (n,): where the arm starts (its step to

@@ -208,7 +208,9 @@ def solution_layers(ik, positions: np.ndarray, rotations: np.ndarray | None, *, 
     options = {"seed": seed}
     where = "solve_all"
     if robot.dof == 7 and rotations is not None:
-        options.update(free_joint=redundant_joint(robot) if free_joint is None else free_joint, samples=samples)
+        if free_joint is None:
+            free_joint = redundant_joint(ik, positions[0], rotations[0], samples, seed)
+        options.update(free_joint=free_joint, samples=samples)
         where = f"self-motion samples (joint {options['free_joint']}, {samples} values)"
     layers = []
     for i in range(len(positions)):
@@ -240,13 +242,18 @@ def _with_tracks(ik, positions, rotations, layers, q0, seed) -> list:
     return [np.vstack([layer, *([np.array(e)] if e else [])]) for layer, e in zip(layers, extra)]
 
 
-def redundant_joint(robot) -> int:
-    """The free joint of a 7-joint arm: the first (last to first) whose locked 6-joint chain has a
-    closed form at its range's middle (the Panda: joint 6, 0-based; the iiwa: joint 2), else the last."""
+def redundant_joint(ik, position: np.ndarray, rotation: np.ndarray, samples: int, seed=0) -> int:
+    """The free joint of a 7-joint arm for a path starting at the pose (position (3,) [m], rotation
+    (3, 3)): among the joints whose locked 6-joint chain has a closed form or a 1-D search at its
+    range's middle, the one whose sweep finds the most solutions of that pose, a joint whose limits
+    span less than a turn first (the Panda: joint 6, 0-based); the last joint when none has."""
     from .kinematics.decompose import decompose_frames, joint_frames
     from .solvers.redundant import locked_frames
 
+    robot = ik.robot
     frames, tool = joint_frames(robot)
+    best, most = robot.dof - 1, (0, 0)
+    turn = turn_joints(robot)
     for k in range(robot.dof - 1, -1, -1):
         value = 0.5 * (float(robot.lower[k]) + float(robot.upper[k]))
         F, T = locked_frames(frames, tool, int(robot.joint_types[k]), k, value)
@@ -254,8 +261,11 @@ def redundant_joint(robot) -> int:
             decompose_frames(robot.name, F, T)
         except RobotModelError:
             continue
-        return k
-    return robot.dof - 1
+        found = sum(r.success for r in ik.solve_all(position, rotation, free_joint=k, samples=samples, seed=seed))
+        score = (int(found > 0 and not turn[k]), found)  # a swept turn joint repeats its samples a turn apart
+        if score > most:
+            best, most = k, score
+    return best
 
 
 @dataclass
