@@ -33,6 +33,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from . import _validate
+from ._kernels.analytic_geo import FAMILY_TWO_INTERSECTING_SEARCH
 from .exceptions import InvalidInputError, RobotModelError
 from .kinematics.decompose import turn_joints
 from .kinematics.jacobian import jacobian
@@ -245,8 +246,9 @@ def _with_tracks(ik, positions, rotations, layers, q0, seed) -> list:
 def redundant_joint(ik, position: np.ndarray, rotation: np.ndarray, samples: int, seed=0) -> int:
     """The free joint of a 7-joint arm for a path starting at the pose (position (3,) [m], rotation
     (3, 3)): among the joints whose locked 6-joint chain has a closed form or a 1-D search at its
-    range's middle, the one whose sweep finds the most solutions of that pose, a joint whose limits
-    span less than a turn first (the Panda: joint 6, 0-based); the last joint when none has."""
+    range's middle, a closed form first, then a joint whose limits span less than a turn, then the
+    sweep that finds the most solutions of that pose (the Panda: joint 6, 0-based); the last joint
+    when none has."""
     from .kinematics.decompose import decompose_frames, joint_frames
     from .solvers.redundant import locked_frames
 
@@ -258,11 +260,13 @@ def redundant_joint(ik, position: np.ndarray, rotation: np.ndarray, samples: int
         value = 0.5 * (float(robot.lower[k]) + float(robot.upper[k]))
         F, T = locked_frames(frames, tool, int(robot.joint_types[k]), k, value)
         try:
-            decompose_frames(robot.name, F, T)
+            family = decompose_frames(robot.name, F, T).family
         except RobotModelError:
             continue
         found = sum(r.success for r in ik.solve_all(position, rotation, free_joint=k, samples=samples, seed=seed))
-        score = (int(found > 0 and not turn[k]), found)  # a swept turn joint repeats its samples a turn apart
+        # a closed form before a 1-D search (its every sample a search), then a joint spanning less than a
+        # turn (a swept turn joint repeats its samples a turn apart), then the most solutions
+        score = (int(found > 0 and family != FAMILY_TWO_INTERSECTING_SEARCH), int(found > 0 and not turn[k]), found)
         if score > most:
             best, most = k, score
     return best
