@@ -96,7 +96,9 @@ def _tasks():
             "analytic": lambda: (IK("puma560", solver="analytic").solve(pose()),
                                  IK("ur5", solver="analytic").solve(pose("ur5"))),
             "all": every_solution, "batch": batches,
-            "path": lambda: IK("puma560").solve_path(poses=poses(), seed=0), "baselines": baselines}
+            "path": lambda: (IK("puma560").solve_path(poses=poses(), seed=0),
+                             IK("puma560").plan_path(poses=poses(), max_step=0.5)),
+            "baselines": baselines}
 
 
 # The kinds of solve `beekin compile` runs, in its order, with what each compiles.
@@ -109,7 +111,7 @@ KINDS = (
     ("analytic", "closed form (spherical wrist, three parallel axes)"),
     ("all", "every solution: closed form, spread starts, a 7-joint sweep"),
     ("batch", "batches of targets"),
-    ("path", "paths"),
+    ("path", "paths: warm-started and planned across every solution"),
     ("baselines", "the paper's solvers: mabc, abc, pso, hs, ga"),
 )
 TASK_KEYS = tuple(key for key, _ in KINDS)
