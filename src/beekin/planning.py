@@ -2,25 +2,32 @@
 
 Every pose of the path gets every solution (the closed form's branches where the arm has one, in
 one compiled call for the whole path; solve_all's searches otherwise; for a 7-joint arm, samples of
-its self-motion on one free-joint grid shared by every pose), each expanded into its in-limit 2 pi
+its self-motion on one free-joint grid shared by every pose, beside a few solve_path tracks
+warm-started from q0 and from solutions of the first pose), each expanded into its in-limit 2 pi
 copies of the joints whose limits span more than a turn. These are the layers of a graph; a
-dynamic programme finds the path through it that has, first, the fewest branch switches (steps
-above the per-step bound) and, among those, the least weighted joint travel sum_j w_j |dq_j|.
+dynamic programme (_kernels.planning.programme, one compiled call) finds the path through it that
+has, first, the fewest branch switches (steps above the per-step bound) and, among those, the least
+weighted joint travel sum_j w_j |dq_j|.
 
 The graph is never built pair by pair. Two nodes differ by a branch pair (base solution a at one
 pose, b at the next) and by their 2 pi copies; a step of less than a turn in every turn joint joins
 copy k of a only to the copy of b shifted by the pair's whole-turn offset, with the same travel as
 the two bases' wrapped difference. So each layer step costs a (bases x bases) matrix and one lookup
-per node and base; only nodes with no such continuation at the best switch count look at every
-node before them (the switch candidates). The search is exact for bounds below a half turn in the
-turn joints; with a larger bound or none, a step between copies takes the nearest copy unless it is
-outside the limits.
+per node and base; only nodes with no such continuation at the least switch count look at the nodes
+before them that have it (the switch candidates, pruned by a lower bound on their travel). The
+search is exact for bounds below a half turn in the turn joints (tests/test_planning.py checks it
+against the explicit all-pairs programme); with a larger bound or none, a step between copies takes
+the nearest copy unless it is outside the limits.
 
 Continuity is checked, not assumed: each step of the chosen path that is within its bound is
-bisected (`check_depth` levels: the interpolated pose, position linear and rotation geodesic, solved
-warm-started from the configuration before it); a sub-step above the step's bound, or an
-interpolated pose not solved, rejects the pair, which then counts as a switch, and the path is
-planned again, until the chosen path's every step is checked.
+bisected `check_depth` levels (the interpolated poses, position linear and rotation geodesic: for a
+closed-form arm all of them solved in one compiled call and walked branch to nearest branch, a
+failed walk retried warm-started; otherwise each solved warm-started from the configuration before
+it, ik.solve(x0=...)); a sub-step above the step's bound, or an interpolated pose not solved,
+rejects the pair, which then counts as a switch, and the path is planned again, until every step of
+the chosen path is checked (at most MAX_REPLANS plans). A window (plan(window=N)) plans N poses at a
+time with N // 4 of look-ahead, the first pose of each window held at the configuration the window
+before chose for it: memory bounded by the window.
 """
 
 from __future__ import annotations
@@ -650,6 +657,8 @@ def _plan_piece(ik, positions, rotations, start_q, held, bounds, q0_bound, w, *,
                         fresh += 1
             if fresh == 0:
                 break
+        if check_depth > 0 and plans > MAX_REPLANS:
+            where += f"; the continuity check stopped after {MAX_REPLANS} plans, the last plan's new steps unchecked"
         q[layers] = chosen_q
         cont = np.asarray(robot.continuous, dtype=bool)
         if cont.any():  # unwrapped along the path (from q0's values when given)
