@@ -85,7 +85,7 @@ def test_plot_writes_a_png(capsys, tmp_path):
     (["robots", "--show", "pandaa"], "unknown robot 'pandaa'"),
     (["plot", "panda", "0", "0", "--out", "x.png"], "q must have 7 values"),
     (["plot", "ur5", "0", "0", "0", "0", "0", "0", "--out", "x.jpg"], "use a .png, .pdf or .svg"),
-    (["plot", "ur5", "0", "0", "0", "0", "0", "0", "--out", "/no/such/dir/x.png"], "does not exist"),
+    (["plot", "ur5", "0", "0", "0", "0", "0", "0", "--out", "/dev/null/x.png"], "'/dev/null' is a file, not a folder"),
     (["fk", "missing.urdf", "0"], "missing.urdf: no such URDF file"),
 ])
 def test_bad_input_exits_2_with_one_line(capsys, args, needle):

@@ -28,6 +28,9 @@ def check_writable(path, *, what: str = "output") -> Path:
     if path.is_dir():
         raise InvalidInputError(f"{what} {str(path)!r} is a folder; give a file name")
     folder = path.parent
+    existing = next((p for p in (folder, *folder.parents) if p.exists()), None)
+    if existing is not None and not existing.is_dir():
+        raise InvalidInputError(f"{what} {str(path)!r} cannot be written: {str(existing)!r} is a file, not a folder")
     try:
         folder.mkdir(parents=True, exist_ok=True)
         with tempfile.NamedTemporaryFile(dir=folder, prefix=f".{path.name}.", suffix=".beekin-probe"):
