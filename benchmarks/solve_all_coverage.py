@@ -10,7 +10,7 @@ solve_all's wall time per pose (median and 90th percentile, the public call, tim
 time.perf_counter). Targets: coverage >= 99 %, median time <= 5 ms.
 
 The figures (coverage, time) are the public beekin.solve_all's; the internals imported below
-(IKProblem, get_solver, multistart.distinct_rows, multi._spread_joints) build only the ground truth
+(IKProblem, get_solver, multistart.distinct_rows, branches.spread_joints) build only the ground truth
 it is compared with and polish both for the comparison (timed: solve_all alone).
 
     python benchmarks/solve_all_coverage.py --arms 10 --poses 10 --truth 10000
@@ -27,7 +27,7 @@ import beekin
 from beekin._kernels.multistart import distinct_rows  # internal: the ground truth only
 from beekin.exceptions import RobotModelError
 from beekin.kinematics.decompose import decompose
-from beekin.multi import _spread_joints  # internal: the ground truth only
+from beekin.solvers.branches import spread_joints  # internal: the ground truth only
 from beekin.problem import IKProblem  # internal: the ground truth only
 from beekin.solvers import get_solver  # internal: the ground truth only
 
@@ -56,7 +56,7 @@ def ground_truth(robot, T, starts: int, rng) -> np.ndarray:
     hybrid = get_solver("hybrid")()
     unit = rng.random((starts, 6))
     clipped, ok, _ = hybrid.branch_search(problem, robot.lower + unit * (robot.upper - robot.lower))
-    opened, same = _spread_joints(robot)
+    opened, same = spread_joints(robot)
     opened, _, _, _ = hybrid.spread_search(problem, unit, np.zeros(6), starts, opened, same, 1e-3)
     ends = polished(robot, T, np.concatenate([opened, clipped[ok]]))
     keep = np.empty(len(ends), dtype=np.int64)
@@ -80,7 +80,7 @@ def polished(robot, T, qs: np.ndarray) -> np.ndarray:
 def branch_gap(robot, qs: np.ndarray, g: np.ndarray) -> np.ndarray:
     """Max-norm distances (k,) [rad] of the rows of qs (k, 6) from g (6,), differences wrapped into
     [-pi, pi) in every joint whose limits span a turn (a whole turn of it is the same pose)."""
-    same = _spread_joints(robot)[1]
+    same = spread_joints(robot)[1]
     d = np.asarray(qs) - g
     d = np.where(same, (d + np.pi) % (2 * np.pi) - np.pi, d)
     return np.abs(d).max(axis=-1)

@@ -139,14 +139,14 @@ def test_numeric_solve_all_finds_the_branches_of_a_ground_truth():
     # (as the spread search runs it); solve_all, from its own Sobol starts and stopping rule, must
     # list every branch of it, each once, FK-checked and within the limits.
     from beekin._kernels.multistart import distinct_rows
-    from beekin.multi import SPREAD_FIRST, SPREAD_STARTS, _spread_joints
+    from beekin.solvers.branches import SPREAD_FIRST, SPREAD_STARTS, spread_joints
     from beekin.problem import IKProblem
     from beekin.solvers import get_solver
 
     rows = [(0.3, 0.1, 0.2, 0), (1.1, 0.4, 0.05, 0), (-0.7, 0.3, 0.1, 0), (0.9, 0.05, 0.3, 0), (-1.2, 0.1, 0.02, 0),
             (0.5, 0.07, 0.1, 0)]
     robot = beekin.from_dh(rows)  # no closed form; limits +-pi
-    opened, same = _spread_joints(robot)
+    opened, same = spread_joints(robot)
     assert opened.all()
     hybrid = get_solver("hybrid")()
     rng = np.random.default_rng(2)
@@ -182,9 +182,9 @@ def test_numeric_solve_all_keeps_limits_narrower_than_a_turn():
             (0.5, 0.07, 0.1, 0)]
     limits = [(-2.0, 2.5), (-np.pi, np.pi), (-1.5, 2.8), (-np.pi, np.pi), (-2.9, 1.0), (-4.0, 4.0)]
     robot = beekin.from_dh(rows, limits=limits)
-    from beekin.multi import _spread_joints
+    from beekin.solvers.branches import spread_joints
 
-    opened, same = _spread_joints(robot)
+    opened, same = spread_joints(robot)
     assert list(opened) == [False, True, False, True, False, True]
     q = np.array([1.9, -2.8, 2.5, 3.0, -2.5, 3.5])
     T = beekin.fk(robot, q)
@@ -199,7 +199,7 @@ def test_numeric_solve_all_keeps_limits_narrower_than_a_turn():
 def test_numeric_solve_all_runs_the_starts_asked_and_says_so():
     rows = [(0.3, 0.1, 0.2, 0), (1.1, 0.4, 0.05, 0), (-0.7, 0.3, 0.1, 0), (0.9, 0.05, 0.3, 0), (-1.2, 0.1, 0.02, 0),
             (0.5, 0.07, 0.1, 0)]
-    from beekin.multi import SPREAD_FIRST
+    from beekin.solvers.branches import SPREAD_FIRST
 
     robot = beekin.from_dh(rows)
     T = beekin.fk(robot, np.array([0.4, -1.0, 2.0, 0.3, -0.6, 1.1]))
@@ -216,7 +216,7 @@ def test_numeric_solve_all_runs_the_starts_asked_and_says_so():
 
 
 def test_numeric_solve_all_of_an_unreachable_pose_stops_and_fails():
-    from beekin.multi import SPREAD_FIRST
+    from beekin.solvers.branches import SPREAD_FIRST
 
     rows = [(0.3, 0.1, 0.2, 0), (1.1, 0.4, 0.05, 0), (-0.7, 0.3, 0.1, 0), (0.9, 0.05, 0.3, 0), (-1.2, 0.1, 0.02, 0),
             (0.5, 0.07, 0.1, 0)]

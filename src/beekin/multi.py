@@ -6,22 +6,18 @@ exceeds a turn are one branch, with its in-limit copies kept beside it."""
 from __future__ import annotations
 
 import dataclasses
-import functools
 import time
-import weakref
 from dataclasses import dataclass
 
 import numpy as np
 
 from . import _seeding, _validate
 from .exceptions import InvalidParameterError
-from .kinematics.decompose import branch_distance, nearest_copies, turn_copies, turn_joints
-from ._kernels.record import ENDED_BUDGET
+from .kinematics.decompose import turn_copies
 from .kinematics.fk import as_joint_vector
-from .result import IKResult, Status
-from .robot.model import REVOLUTE
 from .solvers.analytic import results_of_rows
 from .solvers.base import get_solver
+from .solvers.branches import SPREAD_STARTS, BranchSearch, Found, cap_warning, with_q
 from .solvers.redundant import sweep
 
 
@@ -73,25 +69,13 @@ class Solutions(list):
         return self._copies
 
 
-def _redundancy(robot, orientation) -> int:
-    """Joints beyond the target's dimension (6 for a full pose, 3 for a position)."""
-    return robot.dof - (3 if orientation is None else 6)
-
-
-def _order(robot, qs: np.ndarray, ref, weights) -> np.ndarray:
-    """Indices of qs (k, n) by weighted Euclidean joint distance to ref (n,) (continuous joints wrapped)."""
-    d = np.asarray(qs, dtype=float) - ref
-    cont = np.asarray(robot.continuous, dtype=bool)
-    d = np.where(cont, (d + np.pi) % (2 * np.pi) - np.pi, d)
-    return np.argsort(np.sqrt(((weights * d) ** 2).sum(axis=1)), kind="stable")
-
-
 def solutions(ik, position: np.ndarray, rotation: np.ndarray | None, x0=None, seed=None,
               max_solutions: int | None = None, distinct_tol: float = 1e-3, attempts: int | None = None,
               patience: int | None = None, starts: int | None = None, joint_weights=None, copies: bool = False,
               collision_free_only: bool = False, free_joint: int | None = None, samples: int = 64) -> Solutions:
     """beekin.IK.solve_all: every distinct branch of the validated target position (3,) [m], rotation
-    (3, 3) or None, with the IK's robot, solver and options (see beekin.solve_all)."""
+    (3, 3) or None, with the IK's robot, solver and options (see beekin.solve_all): the solver's
+    strategy (Solver.find_branches), then the shared finish (_finished)."""
     _seeding.check_seed(seed)
     max_solutions = _validate.as_count(max_solutions, "max_solutions", optional=True)
     for name, value in (("attempts", attempts), ("patience", patience), ("starts", starts)):
@@ -118,221 +102,60 @@ def solutions(ik, position: np.ndarray, rotation: np.ndarray | None, x0=None, se
             raise InvalidParameterError("joint_weights must be >= 0")
     if free_joint is not None:
         return _swept(problem, free_joint, samples, seed, max_solutions)
-    spread = attempts is None and patience is None  # the solver may spread its own starts
-    attempts = 100 if attempts is None else int(attempts)
-    patience = 30 if patience is None else int(patience)
-    starts = SPREAD_STARTS if starts is None else int(starts)
-    return _searched(ik.solver, problem, ref, weights, seed, max_solutions, distinct_tol, spread, attempts, patience,
-                     starts, copies, collision_free_only)
+    search = BranchSearch(ref, weights, _seeding.root_entropy(seed), max_solutions, distinct_tol,
+                          attempts is None and patience is None, 100 if attempts is None else int(attempts),
+                          30 if patience is None else int(patience), SPREAD_STARTS if starts is None else int(starts))
+    return _finished(problem, ik.solver.find_branches(problem, search), copies, collision_free_only)
 
 
 def _listed(ik, found, max_solutions) -> Solutions:
     """The Solutions of Solver.branch_rows' (rows, k, elapsed [s]): every branch from one call."""
     rows, k, elapsed = found
     robot = ik.robot
-    warning = None
-    if max_solutions is not None and k > max_solutions:
-        warning = f"max_solutions={max_solutions} reached: {k - max_solutions} more branches not listed"
+    warning = cap_warning(max_solutions, k)
+    if warning is not None:
         k = max_solutions
     kept = results_of_rows(rows, k, elapsed, robot.name, ik.options["tol"], ik.options["rot_tol"], robot.joint_names)
     return Solutions(kept, None, range(k), warning is None, warning, robot)
 
 
-def _searched(instance, problem, ref, weights, seed, max_solutions, distinct_tol, spread, attempts, patience, starts,
-              copies, collision_free_only) -> Solutions:
-    """solve_all's searches: the solver's branch list, the spread LM search, or repeated solves from
-    random starts; then the shared finish (collision filter, order, redundancy note, 2 pi copies)."""
+def _finished(problem, found: Found, copies: bool, collision_free_only: bool) -> Solutions:
+    """solve_all's shared finish of a strategy's branches: the failed answer alone when nothing was
+    reached; collision-free branches first (or only); a redundant arm's branches called samples of
+    a family; with `copies`, every in-limit 2 pi copy of each branch as its own entry."""
     robot = problem.robot
-    root = _seeding.root_entropy(seed)  # drawn once: attempt i's seed does not depend on how many ran
-    warning = None
-    starts_run = None
-
-    if instance.lists_branches:
-        instance.warm_up(problem)
-        start = time.perf_counter()
-        qs = instance.branch_solutions(problem)
-        elapsed = time.perf_counter() - start
-        if len(qs) == 0:  # nothing within reach: the solver's own (failed) answer
-            return Solutions([instance.solve_seeded(problem, int(_seeding.kernel_seeds(root, 1)[0]))], None, [0], complete=True,
-                             robot=robot)
-        if ref is not None:
-            qs = nearest_copies(robot, qs, ref)
-            qs = qs[_order(robot, qs, ref, weights)]
-        if max_solutions is not None and len(qs) > max_solutions:
-            warning = f"max_solutions={max_solutions} reached: {len(qs) - max_solutions} more branches not listed"
-            qs = qs[:max_solutions]
-        kept = [_checked(problem, r) for r in instance.branch_results(problem, qs, elapsed)]
-        complete = warning is None and instance.lists_every_branch(problem)
-    elif (spread and instance.spreads_starts and problem.record.collision is None
-          and problem.record.secondary is None and _redundancy(robot, problem.orientation) == 0):
-        (ends, kept), warning, starts_run = _spread_search(instance, problem, starts, root, distinct_tol,
-                                                           max_solutions)
-        if not kept:  # nothing reached: the solver's own (failed) answer
-            return Solutions([instance.solve_seeded(problem, int(_seeding.kernel_seeds(root, 1)[0]))], None, [0],
-                             warning=warning, robot=robot, starts=starts_run)
-        complete = False
-        kept = _ordered(robot, problem, kept, ref, weights)
-    else:
-        # Each attempt starts from a uniform random configuration (x0): a single solve starts near
-        # the middle of the limits first (fastest on average), which would bias the search here.
-        seeds = _seeding.kernel_seeds(root, attempts)
-        span = problem.upper - problem.lower
-        kept: list[IKResult] = []
-        best_fail: IKResult | None = None
-        misses = 0
-        ran = 0
-        stop = None
-        # With collision checks each attempt also solves the target without them from the same start
-        # (the branch the obstacles steer away from), labelled with its clearance: every branch is listed.
-        plain = dataclasses.replace(problem, scene=None, self_collision=False) if problem.checks_collisions else None
-        for i in range(attempts):
-            start_q = problem.lower + np.random.default_rng(int(seeds[i])).random(robot.dof) * span
-            answers = [instance.solve_seeded(problem, int(seeds[i]), x0=start_q)]
-            if plain is not None:
-                answers.append(_checked(problem, instance.solve_seeded(plain, int(seeds[i]), x0=start_q)))
-            ran += 1
-            found = False
-            for result in answers:
-                if not _reached(problem, result):  # (a branch in collision still reaches the target: listed)
-                    if best_fail is None or result.fun < best_fail.fun:
-                        best_fail = result
-                elif all(branch_distance(robot, result.q, k.q) > distinct_tol for k in kept):
-                    kept.append(result)
-                    found = True
-            misses = 0 if found else misses + 1
-            if max_solutions is not None and len(kept) >= max_solutions:
-                stop = f"max_solutions={max_solutions} reached: there may be more branches"
-                break
-            if misses >= patience:
-                break
-        else:
-            if ran == attempts:
-                stop = f"attempts={attempts} reached while still finding new branches: there may be more"
-        warning = stop
-        complete = False
-        if not kept:
-            return Solutions([best_fail] if best_fail is not None else [], None, [0] if best_fail else [], warning=warning,
-                             robot=robot)
-        kept = _ordered(robot, problem, kept, ref, weights)
+    warning, complete, starts = found.warning, found.complete, found.starts
+    kept = found.results
+    if not kept:
+        failed = [] if found.failed is None else [found.failed]
+        return Solutions(failed, None, range(len(failed)), complete=complete, warning=warning, robot=robot,
+                         starts=starts)
     if problem.checks_collisions:
         free = [r for r in kept if r.collision_free]
         kept = free if collision_free_only else free + [r for r in kept if not r.collision_free]
         if not kept:
             return Solutions([], None, [], complete=complete, warning=warning, robot=robot)
-    extra = _redundancy(robot, problem.orientation)
+    extra = robot.dof - (3 if problem.orientation is None else 6)
     if extra > 0:
         family = (f"{robot.name} has {robot.dof} joints for a {robot.dof - extra}-D target: its solutions form a "
                   f"continuous {extra}-parameter self-motion family; these {len(kept)} are samples of it, not a finite list")
         warning = family if warning is None else f"{family}; {warning}"
     if not copies:
-        return Solutions(kept, None, range(len(kept)), complete=complete, warning=warning, robot=robot,
-                         starts=starts_run)
-    all_copies = [turn_copies(robot, r.q) for r in kept]
+        return Solutions(kept, None, range(len(kept)), complete=complete, warning=warning, robot=robot, starts=starts)
     out, branch, out_copies = [], [], []
-    for b, (r, cs) in enumerate(zip(kept, all_copies)):
+    for b, r in enumerate(kept):
+        cs = turn_copies(robot, r.q)
         out.append(r)
         branch.append(b)
         out_copies.append(cs)
         for c in cs[1:]:
-            out.append(_with_q(r, c))
+            out.append(with_q(r, c))
             branch.append(b)
             out_copies.append(cs)
-    return Solutions(out, out_copies, branch, complete=complete, warning=warning, starts=starts_run)
+    return Solutions(out, out_copies, branch, complete=complete, warning=warning, starts=starts)
 
 
-_NO_HISTORY = np.zeros(1)
 MAX_SWEEP_SAMPLES = 20_000  # samples of a free-joint sweep at most (each solves a 6-joint chain; 10^5 took 73 s)
-SPREAD_FIRST = 192  # LM starts the spread search runs at least (see _spread_search)
-SPREAD_STARTS = 2048  # ... and at most (benchmarks/solve_all_coverage.py measures the coverage)
-SPREAD_SUCCESSES = 16  # ... going on while fewer descents than this succeeded (unless none did after 4 x SPREAD_FIRST)
-
-
-def _ordered(robot, problem, kept: list, ref, weights) -> list:
-    """Searched branches: each moved to its copy nearest ref (when given) and ordered by weighted
-    joint distance to ref, or to the middle of the limits."""
-    if ref is not None:
-        moved = nearest_copies(robot, np.array([r.q for r in kept]), ref)
-        kept = [r if np.array_equal(r.q, m) else _with_q(r, m) for r, m in zip(kept, moved)]
-        return [kept[i] for i in _order(robot, np.array([r.q for r in kept]), ref, weights)]
-    mid = 0.5 * (problem.lower + problem.upper)
-    return [kept[i] for i in _order(robot, np.array([r.q for r in kept]), mid, weights)]
-
-
-@functools.lru_cache(maxsize=8)
-def _sobol(n: int, count: int) -> np.ndarray:
-    """The first `count` points (count, n) of the n-dimensional Sobol sequence in [0, 1) (read-only):
-    drawn once (scipy's generator, a well-kept implementation), shifted per call."""
-    from scipy.stats import qmc
-
-    points = qmc.Sobol(n, scramble=False).random(count)
-    points.setflags(write=False)
-    return points
-
-
-def _opened_joints(robot) -> np.ndarray:
-    """(n,) bool: the revolute joints a spread descent may move through their limits: continuous, or
-    with limits spanning at least a turn (2 pi), a mimic joint's leader only where every joint it
-    drives is revolute with an integer multiplier (a turn of the leader is then the same pose).
-    Wrapped back by whole turns, a value stays inside such a joint's limits."""
-    return _spread_joints(robot)[0]
-
-
-_SPREAD_JOINTS = weakref.WeakKeyDictionary()
-
-
-def _spread_joints(robot) -> tuple[np.ndarray, np.ndarray]:
-    """(opened, same), each (n,) bool and read-only, derived once per robot: the joints a spread
-    descent moves through their limits (_opened_joints), and those whose differences are wrapped
-    when telling branches apart (continuous, spanning more than a turn, or opened)."""
-    found = _SPREAD_JOINTS.get(robot)
-    if found is None:
-        span = np.asarray(robot.upper, dtype=float) - np.asarray(robot.lower, dtype=float)
-        cont = np.asarray(robot.continuous, dtype=bool)
-        opened = (np.asarray(robot.dof_types) == REVOLUTE) & (cont | (span >= 2 * np.pi))
-        if robot.coupling is not None:
-            c = robot.coupling
-            whole = (np.asarray(robot.joint_types) == REVOLUTE) & (np.round(c.multiplier) == c.multiplier)
-            for i in np.flatnonzero(~whole):
-                opened[c.source[i]] = False
-        same = cont | turn_joints(robot) | opened
-        opened.setflags(write=False)
-        same.setflags(write=False)
-        found = _SPREAD_JOINTS[robot] = (opened, same)
-    return found
-
-
-def _spread_search(instance, problem, starts: int, root, distinct_tol: float, max_solutions):
-    """Every branch a local search reaches from up to `starts` configurations spread over the limits:
-    the Sobol sequence under a random shift drawn from `root` (a Cranley-Patterson rotation: the same
-    seed gives the same list). instance.spread_search runs LM descents from them in order in one
-    compiled call, joints spanning a turn descended through their limits (_opened_joints), keeping
-    each success more than distinct_tol apart by branch (continuous joints and joints spanning more
-    than a turn wrapped) from those kept; it runs at least SPREAD_FIRST starts and stops as
-    _kernels.multistart.spread_branches says (SPREAD_SUCCESSES successes at least), or at `starts`.
-    Returns ((ends (k, n), results), warning, starts run): a warning when max_solutions cut the list,
-    or when `starts` were run before the stopping rule was met (more may exist)."""
-    robot = problem.robot
-    n = robot.dof
-    unit = _sobol(n, 1 << (starts - 1).bit_length())[:starts]
-    shift = np.random.default_rng(root).random(n)
-    opened, same = _spread_joints(robot)
-    start = time.perf_counter()
-    ends, ran, total, late = instance.spread_search(problem, unit, shift, min(starts, SPREAD_FIRST), opened, same,
-                                                    float(distinct_tol), SPREAD_SUCCESSES)
-    elapsed = time.perf_counter() - start
-    warning = None
-    if late:
-        warning = (f"starts={starts} reached while still finding new branches (or branches reached only once): "
-                   "there may be more")
-    if max_solutions is not None and len(ends) > max_solutions:
-        warning = f"max_solutions={max_solutions} reached: there may be more branches"
-        ends = ends[:max_solutions]
-    per = elapsed / max(len(ends), 1)
-    results = []
-    for q in ends:
-        f = problem.cost(q)
-        results.append(instance.make_result(problem, q, f, total, 1, np.array([f]), ENDED_BUDGET, per))
-    return (ends, results), warning, ran
 
 
 def _swept(problem, free_joint, samples, seed, max_solutions) -> Solutions:
@@ -369,31 +192,6 @@ def _swept(problem, free_joint, samples, seed, max_solutions) -> Solutions:
     if not found.method.startswith("closed form"):
         kept = [dataclasses.replace(r, solver="newton sweep") for r in kept]
     return Solutions(kept, None, branch, complete=False, warning=family, robot=robot, sweep=found, sample=sample)
-
-
-def _reached(problem, result: IKResult) -> bool:
-    """The answer meets the pose tolerances (collision-free or not)."""
-    return bool(problem.is_success(result.position_error, result.orientation_error))
-
-
-def _checked(problem, result: IKResult) -> IKResult:
-    """result with its collision fields filled (a solver that lists branches without checking them)
-    and success needing collision_free, when `problem` checks collisions; else result itself."""
-    if not problem.checks_collisions or result.collision_free is not None:
-        return result
-    clearance, closest = problem.clearance(result.q)
-    free = bool(clearance >= problem.record.collision.margin)
-    fields = {"min_clearance": clearance, "collision_free": free, "closest_pair": closest}
-    if result.success and not free:
-        fields.update(success=False, status=Status.MAX_ITERATIONS, message=f"target reached but in collision: clearance {clearance:.3g} m between "
-                                             f"{closest[0]} and {closest[1]} (margin "
-                                             f"{problem.record.collision.margin:g} m)")
-    return dataclasses.replace(result, **fields)
-
-
-def _with_q(result: IKResult, q: np.ndarray) -> IKResult:
-    """result with its joint vector replaced by a 2 pi copy q (n,) of it (same pose, same errors)."""
-    return dataclasses.replace(result, q=np.array(q, dtype=float))
 
 
 @dataclass(frozen=True, eq=False)

@@ -26,11 +26,12 @@ from .._kernels.record import ENDED_BUDGET
 from .._validate import MAX_POSITION
 from .._seeding import check_seed
 from ..exceptions import InvalidInputError
-from ..kinematics.decompose import decompose, invert_pose, turn_copies, turn_joints
+from ..kinematics.decompose import decompose, invert_pose, nearest_copies, turn_copies, turn_joints
 from ..problem import robot_data
 from ..result import IKResult, Status
 from ..robot.library import load_robot
 from .base import Solver, register
+from .branches import Found, cap_warning, checked, first_answer, order
 from .parameters import SolverParams
 
 _REACHED = "target reached within the tolerance"
@@ -250,7 +251,6 @@ class Analytic(Solver):
 
     name = "analytic"
     Params = AnalyticParams
-    lists_branches = True
 
     def _compile(self, problem):
         try:
@@ -308,6 +308,27 @@ class Analytic(Solver):
         T[:3, :3] = problem.orientation
         T[:3, 3] = problem.position - problem.orientation @ problem.tool_point
         return T
+
+    def find_branches(self, problem, search):
+        """Every closed-form branch in one kernel call (branch_solutions), moved to the copies
+        nearest search.ref and ordered by distance to it when given, cut to max_solutions, FK
+        re-checked (branch_results) and labelled with their clearance when the problem checks
+        collisions; complete unless cut, or solved by the 1-D search family (lists_every_branch)."""
+        self.warm_up(problem)
+        start = perf_counter()
+        qs = self.branch_solutions(problem)
+        elapsed = perf_counter() - start
+        if len(qs) == 0:  # nothing within reach: the solver's own (failed) answer
+            return Found([], first_answer(self, problem, search), complete=True)
+        robot = problem.robot
+        if search.ref is not None:
+            qs = nearest_copies(robot, qs, search.ref)
+            qs = qs[order(robot, qs, search.ref, search.weights)]
+        warning = cap_warning(search.max_solutions, len(qs))
+        if warning is not None:
+            qs = qs[:search.max_solutions]
+        kept = [checked(problem, r) for r in self.branch_results(problem, qs, elapsed)]
+        return Found(kept, None, warning, warning is None and self.lists_every_branch(problem))
 
     def branch_solutions(self, problem) -> np.ndarray:
         """Every closed-form branch (k, 6) [rad] of `problem`'s pose within the limits, FK-checked."""

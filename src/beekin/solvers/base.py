@@ -10,13 +10,14 @@ from typing import Any, ClassVar, Mapping
 import numpy as np
 
 from .._kernels.objective import settle_and_check
-from .._kernels.record import ENDED_BUDGET, ENDED_TIME, ENDED_TOLERANCE
+from .._kernels.record import ENDED_TIME, ENDED_TOLERANCE
 from .._seeding import kernel_seed
 from ..exceptions import UnknownNameError
 from ..kinematics.fk import as_joint_vector
 from ..problem import IKProblem
 from ..result import IKResult, Status
 from ..robot.limits import wrap_continuous
+from .branches import BranchSearch, Found, repeated_solves
 from .parameters import SolverParams
 
 REGISTRY: dict[str, type["Solver"]] = {}
@@ -117,21 +118,11 @@ class Solver:
         raise NotImplementedError(f"solver {self.name!r} has no path kernel")
 
     # ------------------------------------------------------------------ what beekin.solve_all may ask
-    lists_branches: ClassVar[bool] = False  # True: branch_solutions lists every branch of a pose
-    spreads_starts: ClassVar[bool] = False  # True: spread_search runs descents from spread starts
-
-    def branch_solutions(self, problem: IKProblem) -> np.ndarray:
-        """Every branch (k, n) [rad or m] of `problem`'s target (solvers with lists_branches)."""
-        raise NotImplementedError(f"solver {self.name!r} does not list branches")
-
-    def branch_results(self, problem: IKProblem, qs: np.ndarray, elapsed: float) -> list[IKResult]:
-        """IKResults of the branches qs (k, n) of `problem` found together in `elapsed` [s]."""
-        per = elapsed / max(len(qs), 1)
-        return [self.make_result(problem, q, problem.cost(q), 1, 1, np.zeros(1), ENDED_BUDGET, per) for q in qs]
-
-    def lists_every_branch(self, problem: IKProblem) -> bool:
-        """Whether branch_solutions' list is complete for `problem`'s robot."""
-        return self.lists_branches
+    def find_branches(self, problem: IKProblem, search: BranchSearch) -> Found:
+        """solve_all's strategy for listing the distinct branches of `problem`'s target under the
+        settings `search` (beekin.solvers.branches): by default, repeated solves from random starts;
+        a solver with a faster or complete way (a closed form, a spread compiled search) overrides it."""
+        return repeated_solves(self, problem, search)
 
     def branch_rows(self, prepared, position: np.ndarray, rotation: np.ndarray, x0):
         """Every branch of one full pose in one compiled call, from this solver's prepared template
@@ -148,10 +139,6 @@ class Solver:
         """Every branch of every target in one compiled call (solvers whose batches_branches is
         True; see Analytic.all_batch)."""
         raise NotImplementedError(f"solver {self.name!r} does not list branches in batches")
-
-    def spread_search(self, problem: IKProblem, unit, shift, first, opened, same, distinct_tol, min_successes=1):
-        """LM descents from spread starts (solvers with spreads_starts; see Hybrid.spread_search)."""
-        raise NotImplementedError(f"solver {self.name!r} has no spread search")
 
     # ------------------------------------------------------------------ what the comparison reads
     def evaluation_axis(self, nit: int, nfev: int) -> np.ndarray:

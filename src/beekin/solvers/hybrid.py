@@ -21,6 +21,7 @@ from .._kernels.multistart import descend_all, spread_branches
 from .._kernels.record import ENDED_BUDGET, ENDED_TIME
 from .._seeding import seed_words
 from .base import Solver, register
+from .branches import spread, spreads
 from .parameters import SolverParams, limit_of, param
 
 
@@ -96,7 +97,6 @@ class Hybrid(Solver):
 
     name = "hybrid"
     Params = HybridParams
-    spreads_starts = True
 
     def _compile(self, problem):
         tiny = HybridParams(cycles=1, max_starts=2, time_limit=1.0)
@@ -209,6 +209,14 @@ class Hybrid(Solver):
         descend_all(problem.record, problem.orientation is not None, float(problem.tol), float(problem.rot_tol),
                     starts, int(p.lm_iters), float(p.lam0), float(p.max_step), q, ok, nfev)
         return q, ok, nfev
+
+    def find_branches(self, problem, search):
+        """The spread search (beekin.solvers.branches.spread) where it applies (no budget given, a
+        target of the arm's own dimension, no collision checks or secondary goals); else repeated
+        solves."""
+        if spreads(problem, search):
+            return spread(self, problem, search)
+        return super().find_branches(problem, search)
 
     def spread_search(self, problem, unit: np.ndarray, shift: np.ndarray, first: int, opened: np.ndarray,
                       same: np.ndarray, distinct_tol: float, min_successes: int = 1):
