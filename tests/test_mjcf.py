@@ -6,6 +6,7 @@ MJCF feature the loader must follow (degrees, euler and axisangle frames, off-ce
 reference positions, two joints in one body, sites, free and ball joints off the chain).
 """
 
+import warnings
 from importlib import util
 from pathlib import Path
 
@@ -229,3 +230,21 @@ def test_load_robot_takes_the_chain_as_keywords_too(small_path):
     np.testing.assert_array_equal(beekin.fk(b, q), beekin.fk(c, q))
     with pytest.raises(RobotModelError, match=r"xacro_args apply to .xacro files, not to an MJCF model"):
         beekin.load_robot(small_path, xacro_args={"a": "1"})
+
+
+def test_a_nan_in_the_file_gets_beekins_error_alone_and_mujocos_warnings_pass_on(tmp_path, capfd):
+    from beekin.cli import main
+
+    path = tmp_path / "nan.xml"
+    path.write_text(SMALL.replace('<body name="link1" pos="0 0 0.2"', '<body name="link1" pos="0 0 nan"', 1))
+    assert main(["fk", f"{path}:world:tool", "0", "0", "0", "0"]) == 2
+    out, err = capfd.readouterr()  # (MuJoCo writes from C: only the file descriptors see it)
+    assert "NaN" not in out + err and err.count("\n") == 1 and "body 'link1' pos" in err
+    # a model beekin takes keeps MuJoCo's warnings, as Python warnings
+    warn = tmp_path / "warn.xml"
+    warn.write_text(SMALL.replace('<geom size="0.05"/>', '<geom size="0.05" rgba="nan 0 0 1"/>', 1))  # a colour
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        robot = load_mjcf(warn, "world", "tool")
+    assert robot.dof == 4 and [str(w.message) for w in caught] == [f"{warn}: MuJoCo: XML contains a 'NaN'. Please check it carefully."]
+    capfd.readouterr()

@@ -13,6 +13,8 @@ with ``p`` the joint's ``pos``, ``a`` its unit ``axis`` and ``ref`` its referenc
 
 from __future__ import annotations
 
+import threading
+import warnings
 import weakref
 from pathlib import Path
 
@@ -65,16 +67,28 @@ def _within(label: str, what: str, values, bound: float, unit: str) -> None:
 
 
 def compile_mjcf(path):
-    """The compiled ``mujoco.MjModel`` of the MJCF file `path`; MuJoCo's errors as RobotModelError."""
+    """(the compiled ``mujoco.MjModel`` of the MJCF file `path`, the warnings MuJoCo gave while
+    compiling it (a tuple of str)); MuJoCo's errors as RobotModelError. MuJoCo prints its warnings
+    itself (a NaN in the file, say); they are taken instead (its process-wide warning hook, set under
+    a lock and put back), so that a file beekin refuses gets beekin's one-line error alone."""
     mujoco = _mujoco(path)
     path = Path(path)
     from .._files import check_input_file
 
     check_input_file(path, RobotModelError, "MJCF file")  # missing, a folder, a FIFO, a device: said so
-    try:
-        return mujoco.MjModel.from_xml_path(str(path))
-    except Exception as exc:  # MuJoCo raises ValueError with a multi-line message
-        raise RobotModelError(f"{path}: MuJoCo cannot compile the model: {' '.join(str(exc).split())}") from None
+    said: list[str] = []
+    with _MUJOCO_WARNINGS:
+        previous = mujoco.get_mju_user_warning()
+        mujoco.set_mju_user_warning(said.append)
+        try:
+            return mujoco.MjModel.from_xml_path(str(path)), tuple(said)
+        except Exception as exc:  # MuJoCo raises ValueError with a multi-line message
+            raise RobotModelError(f"{path}: MuJoCo cannot compile the model: {' '.join(str(exc).split())}") from None
+        finally:
+            mujoco.set_mju_user_warning(previous)
+
+
+_MUJOCO_WARNINGS = threading.Lock()  # MuJoCo's warning hook is process-wide
 
 
 def load_mjcf(path, base_body: str | None = None, tip: str | None = None, *, name: str | None = None,
@@ -102,7 +116,7 @@ def load_mjcf(path, base_body: str | None = None, tip: str | None = None, *, nam
     """
     mujoco = _mujoco(path)
     label = str(path)
-    model = compile_mjcf(path)
+    model, said = compile_mjcf(path)
     names = []
     for i in range(model.nbody):
         body_name = mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_BODY, i)
@@ -185,6 +199,8 @@ def load_mjcf(path, base_body: str | None = None, tip: str | None = None, *, nam
     robot = from_chain(chain, name=robot_name, source=f"MJCF {Path(path).name}, chain {base_body} -> {tip_name}")
     # For the collision geometry (robot/collision.py): the compiled model and the chain's bodies.
     CHAIN_SOURCES[robot] = (label, model, tuple(chain), names, parent)
+    for text in said:  # a model beekin takes: MuJoCo's warnings passed on
+        warnings.warn(f"{label}: MuJoCo: {text}", RuntimeWarning, stacklevel=2)
     return robot
 
 
