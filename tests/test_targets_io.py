@@ -189,17 +189,21 @@ def test_a_line_beyond_the_limit_is_an_error_naming_its_row(tmp_path, monkeypatc
         read_targets(header)
 
 
-def test_a_huge_line_without_newline_is_refused_without_reading_it_whole(tmp_path, capsys):
+@pytest.mark.parametrize("opening, block", [(b"", b"7" * (1 << 20)),  # no newline at all
+                                            (b'0.4,0.1,0.2,"', b"7" * 1023 + b"\n")])  # a quoted cell never closed
+def test_a_huge_line_without_newline_is_refused_without_reading_it_whole(tmp_path, capsys, opening, block):
     import resource
     import time
 
     from beekin import targets_io
 
     path = tmp_path / "t.csv"
-    with open(path, "wb") as handle:  # 48 MiB without a newline after the header
-        handle.write(b"x,y,z\n")
-        block = b"7" * (1 << 20)
-        handle.writelines([block] * 48)
+    with open(path, "wb") as handle:  # 48 MiB in one row after the header
+        handle.write(b"x,y,z,id\n" + opening)
+        handle.writelines([block] * (48 << 20 >> (len(block) - 1).bit_length()))
+    small = write(tmp_path, "small.csv", "x,y,z,id\n0.4,0.1,0.2,a\n")  # the command's own memory taken first
+    assert main(["solve-batch", "puma560", "--targets", str(small), "--out", str(tmp_path / "r.csv")]) == 0
+    capsys.readouterr()
     before = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
     start = time.perf_counter()
     code = main(["solve-batch", "puma560", "--targets", str(path), "--out", str(tmp_path / "r.csv")])
@@ -209,6 +213,31 @@ def test_a_huge_line_without_newline_is_refused_without_reading_it_whole(tmp_pat
     grown_kib = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss - before
     assert grown_kib < 32 * 1024  # far less than the line
     assert targets_io.MAX_LINE_BYTES == 1 << 20
+
+
+def test_rows_end_at_line_breaks_outside_quoted_cells_only(tmp_path, monkeypatch):
+    from beekin import targets_io
+
+    monkeypatch.setattr(targets_io, "MAX_LINE_BYTES", 4096)
+    filler = "".join(f"f{i},0.4,0.1,0.2\n" for i in range(6000))  # ~100 KiB: rows across the 64 KiB blocks
+    # a quoted cell whose line breaks make it longer than the limit: one row, named
+    long_cell = write(tmp_path, "q.csv", 'id,x,y,z\na,0.4,0.1,0.2\n"' + "seven\n" * 1000 + '",0.4,0.1,0.2\n' + filler)
+    with pytest.raises(beekin.InvalidInputError, match=r"row 1 \(line 3 of the file\) is longer than"):
+        read_targets(long_cell)
+    # a quote inside an unquoted cell is part of it and opens nothing; quoted cells with doubled
+    # quotes and line breaks, one straddling a block boundary, are rows of their own
+    lines = filler.splitlines(keepends=True)
+    head = "id,x,y,z\n5\",0.4,0.1,0.2\n"
+    j = 0
+    while len(head) + len(lines[j]) < 65_536 - 8:  # the quoted cell below opens just before the boundary
+        head += lines[j]
+        j += 1
+    cell = 'b "x"\n' + "y" * 3000 + "\nz"
+    text = head + '"' + cell.replace('"', '""') + '",0.4,0.1,0.2\n' + filler + '  "c,\n",0.4,0.1,0.2\n'
+    table = read_targets(write(tmp_path, "ok.csv", text))
+    ids = table.passthrough["id"].tolist()
+    assert len(ids) == len(table.rows) == 1 + j + 1 + 6000 + 1
+    assert ids[0] == '5"' and ids[j + 1] == cell and ids[-1] == "c,\n"
 
 
 def test_a_long_bad_cell_is_not_echoed_whole(tmp_path):

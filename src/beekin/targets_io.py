@@ -81,29 +81,39 @@ def _file_format(path: Path) -> str:
 
 
 MAX_LINE_BYTES = 1 << 20
-"""The longest line of a CSV target table [bytes] (a target row is ~100 bytes): a longer line is an
-error naming its row, found without holding the line in memory."""
+"""The longest row of a CSV target table [bytes] (a target row is ~100 bytes), a quoted cell's line
+breaks included: a longer row is an error naming it, found without holding the row in memory."""
 
 MAX_CELL_ECHO = 40
 """At most this many characters of a bad cell are quoted in its warning."""
 
+_QUOTE, _NEWLINE, _COMMA, _SPACE, _RETURN = 34, 10, 44, 32, 13
+
 
 class _BoundedLines(io.RawIOBase):
-    """The bytes of a CSV file, read in blocks, refusing a line longer than MAX_LINE_BYTES as soon as
-    that many bytes without a newline have been read (so a file without newlines is never held
-    whole). Lines are counted so that the error names the row: `header_lines` physical lines come
-    before data row 0. With `lenient` (the header's reading) no error is raised: the bytes end
-    before the long line, whose 0-based index is kept in `long_line`."""
+    """The bytes of a CSV file, read in blocks, refusing a row longer than MAX_LINE_BYTES as soon as
+    that many bytes of it have been read (so a file without newlines, or a quoted cell that never
+    ends, is never held whole). A row ends at a newline outside quotes, as the CSV readers see it: a
+    quote opens a quoted cell only where a cell starts (after a comma, a line break or spaces, which
+    the readers skip), a doubled quote inside one stands for a quote, and any other quote is part of
+    its cell. Rows are counted so that the error names the row: `header_rows` rows (blank ones
+    included) come before data row 0. With `lenient` (the header's reading) no error is raised: the
+    bytes end before the long row, whose 0-based physical line is kept in `long_line`."""
 
-    def __init__(self, path: Path, header_lines: int = 1, lenient: bool = False) -> None:
+    def __init__(self, path: Path, header_rows: int = 1, lenient: bool = False) -> None:
         super().__init__()
         self.path = path
-        self.header_lines = header_lines
+        self.header_rows = header_rows
         self.lenient = lenient
         self.long_line: int | None = None
         self._handle = open(path, "rb", buffering=0)
-        self._run = 0  # bytes since the last newline
+        self._run = 0  # bytes of the unfinished row so far
+        self._rows = 0  # rows ended so far
         self._lines = 0  # newlines read so far
+        self._row_line = 0  # the physical line the unfinished row starts on
+        self._quoted = False  # inside a quoted cell at the end of the last block
+        self._last = _NEWLINE  # the last byte before this block that is not a space (a cell starts after , or a break)
+        self._pending = False  # the last block ended on a quote inside a quoted cell: closing, or the first of ""
 
     def readable(self) -> bool:
         return True
@@ -117,23 +127,74 @@ class _BoundedLines(io.RawIOBase):
         buffer[: len(data)] = data
         return len(data)
 
+    def _quoted_spans(self, data: bytes) -> list[tuple[int, int]]:
+        """[(start, end)) spans of the block inside quoted cells, carrying the state across blocks
+        (bytes.find from quote to quote: a quoted cell costs a few calls, whatever its length)."""
+        spans = []
+        quoted, pending = self._quoted, False
+        n = len(data)
+        pos = opened = 0
+        if self._pending:  # the block before ended on a quote inside a quoted cell
+            if data[0] == _QUOTE:  # the second quote of a doubled one: still quoted
+                pos = 1
+            else:
+                quoted = False  # it closed the cell
+        while True:
+            at = data.find(b'"', pos)
+            if quoted:
+                if at < 0 or at + 1 == n:  # the cell goes on into the next block
+                    pending = at >= 0
+                    spans.append((opened, n))
+                    break
+                if data[at + 1] == _QUOTE:  # a doubled quote: one quote in the cell
+                    pos = at + 2
+                    continue
+                spans.append((opened, at))
+                quoted = False
+            elif at < 0:
+                break
+            else:
+                j = at - 1
+                while j >= 0 and data[j] == _SPACE:
+                    j -= 1
+                if (data[j] if j >= 0 else self._last) in (_COMMA, _NEWLINE, _RETURN):  # a cell starts here
+                    quoted = True
+                    opened = at
+            pos = at + 1
+        self._quoted, self._pending = quoted, pending
+        return spans
+
     def _check(self, data: bytes) -> bytes:
-        ends = np.flatnonzero(np.frombuffer(data, dtype=np.uint8) == 10)
-        starts = np.concatenate([[0], ends + 1])  # where each line of the block starts in it
+        arr = np.frombuffer(data, dtype=np.uint8)
+        newlines = np.flatnonzero(arr == _NEWLINE)
+        if self._quoted or self._pending or b'"' in data:  # newlines inside quoted cells end no row
+            spans = np.array(self._quoted_spans(data), dtype=np.int64).reshape(-1, 2)
+            span = np.searchsorted(spans[:, 0], newlines, side="right") - 1  # the last span opened before each
+            inside = (span >= 0) & (newlines < spans[np.maximum(span, 0), 1]) if len(spans) else span >= 0
+            ends = newlines[~inside]
+        else:
+            ends = newlines
+        tail = data.rstrip(b" ")[-1:]
+        if tail:
+            self._last = tail[0]
+        starts = np.concatenate([[0], ends + 1])  # where each row of the block starts in it
         lengths = np.diff(np.concatenate([ends, [len(data)]]), prepend=-1) - 1  # the last: unfinished
         lengths[0] += self._run
         too_long = np.flatnonzero(lengths > MAX_LINE_BYTES)
-        self._run = int(lengths[-1])
         if too_long.size == 0:
-            self._lines += ends.size
+            self._run = int(lengths[-1])
+            if ends.size:
+                self._row_line = self._lines + int(np.searchsorted(newlines, ends[-1])) + 1
+            self._lines += newlines.size
+            self._rows += ends.size
             return data
         k = int(too_long[0])
-        at = self._lines + k
+        line = self._row_line if k == 0 else self._lines + int(np.searchsorted(newlines, starts[k]))
         if self.lenient:
-            self.long_line = at
+            self.long_line = line
             return data[: int(starts[k]) if k else 0]
-        row = at - self.header_lines
-        what = "the header line" if row < 0 else f"row {row} (line {at + 1} of the file)"
+        row = self._rows + k - self.header_rows
+        what = "the header line" if row < 0 else f"row {row} (line {line + 1} of the file)"
         raise InvalidInputError(f"{self.path}: {what} is longer than {_limit_text()}; "
                                 "a target table holds short rows (is it a CSV file?)")
 
@@ -146,8 +207,8 @@ def _limit_text() -> str:
     return f"{MAX_LINE_BYTES // 2**20} MiB" if MAX_LINE_BYTES % 2**20 == 0 else f"{MAX_LINE_BYTES} bytes"
 
 
-def _bounded(path: Path, header_lines: int = 1):
-    return io.BufferedReader(_BoundedLines(path, header_lines), 1 << 16)
+def _bounded(path: Path, header_rows: int = 1):
+    return io.BufferedReader(_BoundedLines(path, header_rows), 1 << 16)
 
 
 def _csv_header(path: Path) -> tuple[list[str], int, int]:
@@ -425,7 +486,7 @@ def _csv_chunks(path: Path, chunk_rows: int | None):
     width = len(names)
     types = {**_cell_types(names), width: str}
     try:
-        with _bounded(path, header_lines) as handle:
+        with _bounded(path, header_rows) as handle:
             frames = pd.read_csv(handle, dtype=types, skipinitialspace=True, header=None, skiprows=header_rows,
                                  names=list(range(width + 1)), chunksize=chunk_rows, encoding="utf-8-sig")
             yield from _checked_chunks(frames if chunk_rows is not None else [frames], names, width)
