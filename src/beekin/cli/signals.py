@@ -71,7 +71,11 @@ def interrupt_of(exc: BaseException | None) -> KeyboardInterrupt | None:
 
 def _in_callback(frame) -> bool:
     """True when `frame` is Python code that compiled code called back into (numba's own, or an
-    object-mode block of beekin's kernels)."""
+    object-mode block of beekin's kernels). A signal that arrives while the handler itself runs
+    (starting its timer, on a busy machine) is judged by the frame the handler interrupted."""
+    own = (os.path.abspath(__file__), os.path.abspath(threading.__file__))
+    while frame is not None and os.path.abspath(frame.f_code.co_filename) in own:
+        frame = frame.f_back
     filename = os.path.abspath(frame.f_code.co_filename) if frame is not None else ""
     return any(filename.startswith(folder + os.sep) for folder in _callback_dirs())
 
