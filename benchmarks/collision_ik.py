@@ -139,15 +139,16 @@ def chain_urdf(robot) -> str:
     return '<robot name="chain">' + "".join(links + joints) + "</robot>"
 
 
-def trac_ik_of(robot, tol):
-    """A TRAC-IK solver (pytracik, Speed mode) on the chain's URDF, its FK checked against beekin's."""
+def trac_ik_of(robot, tol, solver_type="Speed", timeout=0.005):
+    """A TRAC-IK solver (pytracik, Speed mode unless told) on the chain's URDF, its FK checked
+    against beekin's."""
     from trac_ik.trac_ik import TracIK
 
     assert not robot.joint_types.any()
     with tempfile.NamedTemporaryFile("w", suffix=".urdf", delete=False) as f:
         f.write(chain_urdf(robot))
     try:
-        solver = TracIK("base_link", "tool_link", f.name, timeout=0.005, epsilon=0.5 * tol, solver_type="Speed")
+        solver = TracIK("base_link", "tool_link", f.name, timeout=timeout, epsilon=0.5 * tol, solver_type=solver_type)
     finally:
         os.unlink(f.name)
     q = robot.lower + np.random.default_rng(1).random((20, robot.dof)) * (robot.upper - robot.lower)

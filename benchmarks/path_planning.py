@@ -1,6 +1,9 @@
 """Path planning: beekin.plan_path beside beekin.solve_path and the Robotics Toolbox's ik_LM
 warm-started from the previous answer, on the same poses in the same run.
 
+Beside them TRAC-IK (pytracik) in its Distance mode, seeded with the previous answer (the peers'
+usual defence against branch flips), on the chain's URDF.
+
 Paths (each built from a real motion, m poses, a per-step bound on every joint):
 
 - UR5, a straight line (position linear, orientation geodesic) whose wrist angle (joint 5) crosses
@@ -19,8 +22,10 @@ Then the time per pose of plan_path on long smooth UR5 paths.
     python benchmarks/path_planning.py            # the three paths, 200 poses each
     python benchmarks/path_planning.py --long 10000
 
-Needs the `bench` extra (roboticstoolbox; its models are matched to the zoo arms, not to the URDF
-arms, which run without it). TRAC-IK (pytracik) is not installed here: not run.
+Needs the `bench` extra (roboticstoolbox, pytracik; the toolbox models are matched to the zoo arms,
+not to the URDF arms, which run without it). A pose TRAC-IK does not solve within its 5 ms keeps the
+previous answer (its FK error column shows it). Distance mode searches its whole timeout (5 ms)
+for the solution nearest the seed, with its default epsilon (1e-5).
 """
 
 from __future__ import annotations
@@ -38,6 +43,7 @@ from beekin.kinematics.decompose import turn_copies
 from beekin.planning import solution_layers
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
+from collision_ik import trac_ik_of  # noqa: E402  (TRAC-IK on the chain's URDF, FK-checked against beekin's)
 from hybrid_vs_rtb import rtb_ets  # noqa: E402  (the toolbox model, FK-checked against beekin's)
 
 
@@ -140,10 +146,22 @@ def run_path(label, robot, poses, q0, bound, samples, repeats, toolbox_model=Tru
             out.append(prev)
         return np.array(out), ""
 
+    tracik = trac_ik_of(robot, 2e-5, solver_type="Distance")  # its default epsilon, 1e-5
+
+    def trac_distance():
+        out, prev, missed = [], q0, 0
+        for T in poses:
+            q = tracik.ik(T[:3, 3], T[:3, :3], prev)
+            missed += q is None
+            prev = prev if q is None else np.asarray(q, dtype=float)
+            out.append(prev)
+        return np.array(out), f"{missed} poses not solved" if missed else ""
+
     methods = {"plan_path": lambda: planned(2), "plan_path (no bisection)": lambda: planned(0),
                "solve_path": followed}
     if ets is not None:
         methods["rtb ik_LM(q0=prev)"] = toolbox
+    methods["TRAC-IK Distance(q0=prev)"] = trac_distance
     # warm-up (compile / load every kernel) on the first poses
     beekin.solve_path(robot, poses=poses[:3], q0=q0, max_step=bound)
     beekin.plan_path(robot, poses=poses[:3], q0=q0, max_step=bound, samples=samples)
