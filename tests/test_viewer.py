@@ -90,21 +90,39 @@ def test_ghosts_are_distinct_solutions_of_the_target(viewer):
     assert len(viewer.show_solutions(False)) == 0 and not viewer._ghosts
 
 
-def test_path_playback(tmp_path):
+def test_path_playback_of_solved_and_planned_paths_as_the_cli_writes_them(tmp_path):
+    from beekin.cli import main
+
     robot = beekin.load_robot(ROBOT)
-    qs = np.array([[0.0, -1.0, 1.0, 0.0, 0.5, 0.0], [0.2, -1.1, 1.1, 0.1, 0.6, 0.1], [0.4, -1.2, 1.2, 0.2, 0.7, 0.2]])
-    table = pd.DataFrame({"row": range(3), **{f"q_{j + 1}": qs[:, j] for j in range(robot.dof)}})
-    path = tmp_path / "solved.csv"
-    table.to_csv(path, index=False)
-    with Viewer(ROBOT, port=_free_port(), path=path) as v:
-        np.testing.assert_allclose(v.show_path_pose(2), qs[2])
-        assert v.state.path_index == 2 and v._path_slider.value == 2
-        np.testing.assert_allclose(v.state.target, beekin.fk(ROBOT, qs[2]), atol=1e-12)
+    t = np.linspace(0.0, 1.0, 12)[:, None]
+    q_true = (1 - t) * np.array([0.0, -1.0, 1.0, 0.0, 0.5, 0.0]) + t * np.array([0.4, -1.2, 1.2, 0.2, 0.7, 0.2])
+    poses = beekin.fk_batch(robot, q_true)
+    from scipy.spatial.transform import Rotation
+
+    x, y, z, w = Rotation.from_matrix(poses[:, :3, :3]).as_quat().T
+    targets = tmp_path / "t.csv"
+    pd.DataFrame({"x": poses[:, 0, 3], "y": poses[:, 1, 3], "z": poses[:, 2, 3], "qw": w, "qx": x, "qy": y,
+                  "qz": z}).to_csv(targets, index=False)
+    solved, planned = tmp_path / "solved.csv", tmp_path / "planned.csv"
+    assert main(["solve-path", ROBOT, "--targets", str(targets), "--out", str(solved), "--q0", *map(str, q_true[0])]) == 0
+    # a bound far below the steps: the plan switches at every step, and says so
+    main(["solve-path", ROBOT, "--targets", str(targets), "--out", str(planned), "--plan", "--max-step", "1e-4"])
+    table = pd.read_csv(solved)
+    with Viewer(ROBOT, port=_free_port(), path=solved) as v:
+        np.testing.assert_allclose(v.show_path_pose(2), table[list(robot.joint_names)].to_numpy()[2])
+        assert v.state.path_index == 2 and v._path_slider.value == 2 and "switch" not in v.state.path_note
+        np.testing.assert_allclose(v.state.target, poses[2], atol=1e-9)
         with pytest.raises(InvalidInputError, match="out of range"):
-            v.show_path_pose(3)
-    table.drop(columns="q_6").to_csv(path, index=False)
+            v.show_path_pose(len(poses))
+    plan = pd.read_csv(planned)
+    switches = np.flatnonzero(plan["switch"].to_numpy()).tolist()
+    assert switches
+    with Viewer(ROBOT, port=_free_port(), path=planned) as v:
+        v.show_path_pose(switches[0])
+        assert "**switch**" in v.state.path_note and f"{len(switches)} switch(es)" in v.state.path_note
+    table.drop(columns=robot.joint_names[5]).to_csv(solved, index=False)
     with pytest.raises(InvalidInputError, match="missing column"):
-        Viewer(ROBOT, port=_free_port(), path=path)
+        Viewer(ROBOT, port=_free_port(), path=solved)
 
 
 def _screenshot(url: str, out: Path, size=(1000, 700)) -> None:

@@ -54,6 +54,8 @@ class ViewerState:
         solve_time_s: wall time of the last solve [s], as measured around beekin.solve.
         solutions: (k, n) the other solutions drawn as ghosts (k = 0 when hidden).
         path_index: the pose of the played path shown, or None.
+        path_note: the panel's line for that pose (a planned path's switch into it, its nearness to
+            a singularity, the plan's switches), or "".
     """
 
     q: np.ndarray
@@ -64,6 +66,7 @@ class ViewerState:
     solve_time_s: float
     solutions: np.ndarray
     path_index: int | None = None
+    path_note: str = ""
 
 
 @dataclass
@@ -86,7 +89,8 @@ class Viewer:
             an InvalidInputError at once.
         solver: registry name of the solver used live. full_pose: solve for position and orientation.
         seed: int seed of every solve (the same drag gives the same answers).
-        path: optional table written by `beekin solve-path` (columns q_1 .. q_n) played with a slider.
+        path: optional table written by `beekin solve-path` (one column per joint) played with a slider;
+            a planned path's (`--plan`) switches and poses near a singularity are said in the panel.
         urdf: optional URDF file whose meshes draw `robot` (its joint names must match).
         verbose: let viser print its own banner.
     """
@@ -106,7 +110,8 @@ class Viewer:
         self._full_pose = bool(full_pose)
         self._seed = int(seed)
         self._show_ghosts = False
-        self._path = None if path is None else read_joint_path(self.robot, path)
+        self._path, self._path_switch, self._path_singular = (None, None, None) if path is None else _read_path_table(
+            self.robot, path)
         self._path_index: int | None = None
         self._reach = geometry.reach(self.robot)
         self._radius = 0.025 * self._reach
@@ -157,7 +162,8 @@ class Viewer:
         with self._lock:
             return ViewerState(q=self._q.copy(), target=self._target.copy(), result=self._result,
                                solver=self._solver, full_pose=self._full_pose, solve_time_s=self._solve_time,
-                               solutions=self._solutions.copy(), path_index=self._path_index)
+                               solutions=self._solutions.copy(), path_index=self._path_index,
+                               path_note="" if self._path_index is None else self._path_note(self._path_index))
 
     def set_target(self, pose=None, *, position=None, orientation=None):
         """Move the target (and its gizmo) and solve, warm-started from the current answer.
@@ -482,12 +488,26 @@ class Viewer:
             except Exception as exc:
                 self._status.content = f"error: {exc}"
 
+    def _path_note(self, index: int) -> str:
+        """The panel's line for pose `index` of the played path: a planned path's switch into it and
+        its nearness to a singularity said, with the plan's switches listed."""
+        text = f"path pose {index}"
+        if self._path_switch is not None and self._path_switch[index]:
+            text += ": **switch** (the arm jumps between branches to reach this pose)"
+        if self._path_singular is not None and self._path_singular[index]:
+            text += "  \nnear a singularity"
+        if self._path_switch is not None:
+            at = np.flatnonzero(self._path_switch).tolist()
+            text += ("  \nplanned without a switch" if not at else
+                     f"  \n{len(at)} switch(es), into pose(s) {', '.join(map(str, at[:12]))}{' ...' if len(at) > 12 else ''}")
+        return text
+
     def _update_panel(self) -> None:
         for slider, value in zip(self._sliders, self._q):
             slider.value = float(np.clip(value, slider.min, slider.max))
         r = self._result
         if r is None:
-            text = f"path pose {self._path_index}" if self._path_index is not None else ""
+            text = "" if self._path_index is None else self._path_note(self._path_index)
         else:
             rot = "n/a (position only)" if r.orientation_error is None else f"{np.degrees(r.orientation_error):.3g} deg"
             verdict = "reached" if r.success else "**not reached** (best answer shown)"
@@ -505,20 +525,29 @@ class Viewer:
 
 
 def read_joint_path(robot, path) -> np.ndarray:
-    """Joint vectors (m, n) [rad or m] from a table written by `beekin solve-path` (columns q_1 .. q_n;
-    .csv or .parquet)."""
+    """Joint vectors (m, n) [rad or m] from a table written by `beekin solve-path` (with or without
+    --plan; one column per joint, named after the robot's joints, or q_1 .. q_n; .csv or .parquet)."""
+    return _read_path_table(robot, path)[0]
+
+
+def _read_path_table(robot, path) -> tuple[np.ndarray, np.ndarray | None, np.ndarray | None]:
+    """(q (m, n), switch (m,) bool or None, singular (m,) bool or None) of a `beekin solve-path`
+    table: a planned path's table (--plan) says which steps switch branch and which poses lie near a
+    singularity."""
     import pandas as pd
 
     path = Path(path)
     if not path.is_file():
         raise InvalidInputError(f"--path {str(path)!r}: no such file")
     frame = pd.read_parquet(path) if path.suffix.lower() == ".parquet" else pd.read_csv(path)
-    columns = [f"q_{j + 1}" for j in range(robot.dof)]
+    numbered = [f"q_{j + 1}" for j in range(robot.dof)]
+    named = list(robot.joint_names)
+    columns = named if len(set(named)) == robot.dof and all(c in frame.columns for c in named) else numbered
     missing = [c for c in columns if c not in frame.columns]
     if missing:
         raise InvalidInputError(f"{path}: missing column(s) {', '.join(missing)} for {robot.name}'s "
                                 f"{robot.dof} joints (a table written by `beekin solve-path`)")
-    if f"q_{robot.dof + 1}" in frame.columns:
+    if columns is numbered and f"q_{robot.dof + 1}" in frame.columns:
         raise InvalidInputError(f"{path}: has more joint columns than {robot.name}'s {robot.dof} joints")
     q = frame[columns].to_numpy(dtype=float)
     if len(q) == 0:
@@ -526,7 +555,16 @@ def read_joint_path(robot, path) -> np.ndarray:
     bad = np.flatnonzero(~np.all(np.isfinite(q), axis=1))
     if len(bad):
         raise InvalidInputError(f"{path}: row {int(bad[0])} holds a missing or non-finite joint value")
-    return q
+    marks = []
+    for name in ("switch", "singular"):
+        if name not in frame.columns:
+            marks.append(None)
+            continue
+        values = frame[name].astype(str).str.strip().str.lower()
+        if not values.isin(["true", "false"]).all():
+            raise InvalidInputError(f"{path}: column {name!r} holds something other than True / False")
+        marks.append((values == "true").to_numpy())
+    return q, marks[0], marks[1]
 
 
 def _urdf_path(robot):
