@@ -220,10 +220,10 @@ def test_a_signal_inside_a_compiled_call_waits_for_python_code():
 
     spin(0.001)
     returned = []
-    threading.Timer(0.05, signal.raise_signal, (signal.SIGTERM,)).start()
     started = time.perf_counter()
     with pytest.raises(Terminated) as info, signals_as_interrupts():
-        returned.append(spin(0.3))  # the signal arrives inside now(): held until the call is back
+        threading.Timer(0.1, signal.raise_signal, (signal.SIGTERM,)).start()  # (after the handlers are in place)
+        returned.append(spin(0.6))  # the signal arrives inside now(): held until the call is back
         while time.perf_counter() - started < 5:  # Python code again: the signal is raised here
             pass
     assert returned and returned[0] > 0 and info.value.signum == signal.SIGTERM
