@@ -1,4 +1,5 @@
 import numpy as np
+import pytest
 
 import beekin
 from beekin.kinematics.jacobian import jacobian
@@ -50,3 +51,19 @@ def test_jacobian_of_a_planar_two_link_arm_by_hand():
     expected[1] = [l1 * np.cos(0.3) + l2 * np.cos(0.7), l2 * np.cos(0.7)]
     expected[5] = [1.0, 1.0]
     np.testing.assert_allclose(jacobian(robot, q), expected, atol=1e-15)
+
+
+def test_jacobian_batch_is_each_rows_jacobian_plain_and_mimic_chains(puma):
+    from pathlib import Path
+
+    from beekin.kinematics.jacobian import jacobian_batch
+
+    mimic = beekin.load_robot(f"{Path(__file__).parent / 'data' / 'mimic_arm.urdf'}:base:tip")
+    for robot in (puma, mimic):
+        qs = random_configurations(robot, 20, seed=3)
+        point = [0.01, -0.02, 0.03]
+        stacked = jacobian_batch(robot, qs, point)
+        assert stacked.shape == (20, 6, robot.dof)
+        assert all(np.array_equal(stacked[i], jacobian(robot, q, point)) for i, q in enumerate(qs))
+    with pytest.raises(beekin.InvalidInputError, match=r"qs must be \(m, 6\)"):
+        jacobian_batch(puma, np.zeros((2, 5)))

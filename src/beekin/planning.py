@@ -43,7 +43,7 @@ from . import _validate
 from ._kernels.analytic_geo import FAMILY_TWO_INTERSECTING_SEARCH
 from .exceptions import InvalidInputError, RobotModelError
 from .kinematics.decompose import turn_joints
-from .kinematics.jacobian import jacobian
+from .kinematics.jacobian import jacobian_batch
 from .solvers.base import get_solver
 from .targets import stacked_targets
 
@@ -694,7 +694,7 @@ def _sigma_min(ik, q: np.ndarray, full: bool) -> np.ndarray:
     ok = np.flatnonzero(np.all(np.isfinite(q), axis=1))
     for lo in range(0, ok.size, SIGMA_CHUNK):  # in pieces: memory stays bounded on a long path
         part = ok[lo:lo + SIGMA_CHUNK]
-        J = np.stack([jacobian(robot, q[i], ik.options["tool"])[:rows] for i in part])
+        J = jacobian_batch(robot, q[part], ik.options["tool"])[:, :rows]
         out[part] = np.linalg.svd(J, compute_uv=False)[:, -1]
     return out
 

@@ -183,3 +183,15 @@ def _chain_jacobian_into(pre, tip, joint_types, point_last, q, coupling, axes, p
     def coupled(pre, tip, joint_types, point_last, q, coupling, axes, pose, jac):
         fk_jacobian_into_coupled(pre, tip, joint_types, point_last, q, coupling, axes, pose, jac)
     return coupled
+
+
+@nb.njit(cache=True, nogil=True)
+def jacobians_into(pre, tip, joint_types, point_last, qs, coupling, out):
+    """out (m, 6, n): the Jacobian (fk_jacobian_into, or its coupled form when coupling is an array)
+    at each row of qs (m, n) [rad or m], in one call."""
+    axes = np.empty((pre.shape[0], 6))
+    pose = np.empty((4, 4))
+    jac = np.empty((6, qs.shape[1]))
+    for i in range(qs.shape[0]):
+        chain_jacobian_into(pre, tip, joint_types, point_last, qs[i], coupling, axes, pose, jac)
+        out[i] = jac

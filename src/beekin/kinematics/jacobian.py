@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .._kernels.jacobian import fk_jacobian_into, fk_jacobian_into_coupled
+from .._kernels.jacobian import fk_jacobian_into, fk_jacobian_into_coupled, jacobians_into
 from ..exceptions import InvalidInputError
 from ..robot.library import load_robot
 from .fk import as_joint_vector, pack_chain, tip_point
@@ -51,3 +51,21 @@ def jacobian(robot, q, point=None) -> np.ndarray:
         fk_jacobian_into_coupled(chain.pre, chain.tip, chain.joint_types, tip_point(chain, p), q, chain.coupling,
                                  np.empty((0, 6)), np.empty((4, 4)), jac)
     return jac
+
+
+def jacobian_batch(robot, qs, point=None) -> np.ndarray:
+    """Geometric Jacobians (m, 6, n) of `robot` at the rows of qs (m, n) [rad or m], as `jacobian`
+    gives each (world frame, at the tool point, or at `point` (3,) [m] in the tool frame), in one
+    compiled call."""
+    robot = load_robot(robot)
+    arr = np.asarray(qs, dtype=np.float64)
+    if arr.ndim != 2 or arr.shape[1] != robot.dof:
+        raise InvalidInputError(f"qs must be (m, {robot.dof}) joint vectors for {robot.name}; got shape {arr.shape}")
+    if not np.all(np.isfinite(arr)):
+        raise InvalidInputError("qs must be finite")
+    chain = pack_chain(robot)
+    p = None if point is None else _point(point)
+    out = np.empty((len(arr), 6, robot.dof))
+    jacobians_into(chain.pre, chain.tip, chain.joint_types, tip_point(chain, p), np.ascontiguousarray(arr),
+                   chain.coupling, out)
+    return out
