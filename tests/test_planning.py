@@ -167,19 +167,63 @@ def test_poses_near_the_wrist_singularity_are_flagged():
     assert np.all(plan.sigma_min[plan.singular] < 0.02)
 
 
-def test_csv_and_frame_carry_the_joint_names(tmp_path):
+@pytest.mark.parametrize("suffix", [".csv", ".parquet"])
+def test_a_plan_written_and_read_back_carries_the_joint_names(tmp_path, suffix):
+    """plan.write(path) by suffix, read back with pandas: the joints under the robot's joint names,
+    q equal to the plan's (CSV: shortest round-trip digits), the flags and steps as the plan's."""
+    pd = pytest.importorskip("pandas")
+    pytest.importorskip("pyarrow")
     robot = beekin.load_robot("puma560")
     q = trajectory(PUMA_A, PUMA_B, 8)
-    plan = beekin.IK(robot).plan_path(poses=beekin.fk_batch(robot, q), q0=q[0], max_step=0.3)
-    path = tmp_path / "plan.csv"
-    plan.to_csv(path)
-    lines = path.read_text().splitlines()
-    assert lines[0].split(",") == ["pose", *robot.joint_names, "step", "switch", "singular", "sigma_min"]
-    assert len(lines) == 1 + len(q)
-    np.testing.assert_allclose(np.loadtxt(path, delimiter=",", skiprows=1, usecols=range(1, 7)), plan.q, rtol=0,
-                               atol=1e-15)
+    first = trajectory(UR5_A, UR5_B, 6)
+    second = trajectory(UR5_B + [1.0, 0.5, -0.6, 0.4, -0.5, 0.8], UR5_B + [1.1, 0.6, -0.7, 0.5, -0.4, 0.9], 4)
+    ur5 = beekin.load_robot("ur5")
+    for arm, path_q in ((robot, q), (ur5, np.vstack([first, second]))):  # the UR5's path switches once, into pose 6
+        plan = beekin.IK(arm).plan_path(poses=beekin.fk_batch(arm, path_q), q0=path_q[0], max_step=0.3)
+        path = tmp_path / f"{arm.name}{suffix}"
+        plan.write(path)
+        table = pd.read_csv(path) if suffix == ".csv" else pd.read_parquet(path)
+        assert list(table.columns) == ["pose", *arm.joint_names, "step", "switch", "singular", "sigma_min"]
+        assert table["pose"].tolist() == list(range(len(path_q)))
+        np.testing.assert_array_equal(table[list(arm.joint_names)].to_numpy(), plan.q)
+        np.testing.assert_allclose(beekin.fk_batch(arm, table[list(arm.joint_names)].to_numpy()),
+                                   beekin.fk_batch(arm, path_q), atol=1e-9)
+        assert table["switch"].dtype == bool and table["singular"].dtype == bool
+        assert np.flatnonzero(table["switch"]).tolist() == plan.switch_indices
+        np.testing.assert_array_equal(table["step"].to_numpy()[1:], plan.steps)
+        assert table["step"].iloc[0] == 0.0
+    assert plan.switch_indices == [6]
     frame = plan.to_frame()
-    assert list(frame.columns)[1:7] == list(robot.joint_names)
+    assert list(frame.columns)[1:7] == list(ur5.joint_names) and len(frame) == len(plan.q)
+
+
+def test_a_failed_write_leaves_the_existing_file_and_says_why_in_one_line(tmp_path, monkeypatch):
+    pytest.importorskip("pyarrow")
+    import errno
+
+    import pyarrow.parquet
+
+    robot = beekin.load_robot("puma560")
+    q = trajectory(PUMA_A, PUMA_B, 5)
+    plan = beekin.plan_path(robot, poses=beekin.fk_batch(robot, q), q0=q[0], max_step=0.3)
+    out = tmp_path / "plan.parquet"
+    out.write_bytes(b"the previous plan")
+
+    def disk_full(table, where, **kwargs):
+        with open(where, "wb") as handle:
+            handle.write(b"PAR1 half a file")
+        raise OSError(errno.ENOSPC, "No space left on device")
+
+    monkeypatch.setattr(pyarrow.parquet, "write_table", disk_full)
+    with pytest.raises(InvalidInputError, match="cannot write: No space left on device") as info:
+        plan.write(out)
+    assert "\n" not in str(info.value) and str(out) in str(info.value)
+    assert out.read_bytes() == b"the previous plan"
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["plan.parquet"]  # no temporary file left
+    for bad, message in ((tmp_path / "plan.txt", "unknown table format"), (tmp_path, "unknown table format")):
+        with pytest.raises(InvalidInputError, match=message) as info:
+            plan.write(bad)
+        assert "\n" not in str(info.value)
 
 
 def test_a_seven_joint_arm_plans_over_its_self_motion_samples():

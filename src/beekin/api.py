@@ -209,7 +209,8 @@ def plan_path(robot, positions=None, orientations=None, *, poses=None, rpy=None,
               quat_order: str | None = None, q0=None, times=None, max_joint_speed=None, max_step=None, weights=None,
               check_depth: int = 2, singular_tol: float = 1e-3, free_joint: int | None = None, samples: int = 32,
               window: int | None = None, solver: str = "hybrid", seed=0, tol: float = 1e-6, rot_tol: float = 1e-6, tool=None,
-              orientation_weight: float = 0.1, position_weight: float = 1.0, **params):
+              orientation_weight: float = 0.1, position_weight: float = 1.0, q_ref=None, posture_weight: float = 0.0,
+              limit_margin_weight: float = 0.0, scene=None, self_collision: bool = False, geometry=None, **params):
     """Plan a path of poses across every solution -> beekin.planning.PathPlan (targets as solve_path).
 
     Every pose's solutions (the closed form's branches, solve_all's searches, or for a 7-joint arm
@@ -224,8 +225,15 @@ def plan_path(robot, positions=None, orientations=None, *, poses=None, rpy=None,
     the path is planned again); poses with sigma_min of the Jacobian below singular_tol are flagged.
     window: plan at most this many poses at a time (plus window // 4 of look-ahead, each window held
     to the last configuration of the one before): memory bounded by the window, not the path.
+
+    With collision checks (scene, self_collision, geometry as in beekin.solve) a solution that
+    collides is no node of the graph, and the interpolated poses of the continuity check are solved
+    clear too; the plan's min_clearance (m,) [m] holds each pose's clearance. The posture goals
+    (q_ref, posture_weight, limit_margin_weight) are refused with an InvalidInputError: the plan
+    chooses among every solution by joint travel (weights, q0).
     """
-    return cached(robot, solver, tol, rot_tol, orientation_weight, position_weight, tool, params=params).plan_path(
+    return cached(robot, solver, tol, rot_tol, orientation_weight, position_weight, tool, q_ref, posture_weight,
+                  limit_margin_weight, scene, self_collision, geometry, params).plan_path(
         positions, orientations, poses=poses, rpy=rpy, rotvec=rotvec, quat_order=quat_order, q0=q0, times=times,
         max_joint_speed=max_joint_speed, max_step=max_step, weights=weights, check_depth=check_depth,
         singular_tol=singular_tol, free_joint=free_joint, samples=samples, seed=seed, window=window)

@@ -201,7 +201,9 @@ class IK:
                   weights=None, **options):
         """A path of poses planned across every solution -> beekin.planning.PathPlan (see
         beekin.plan_path for the options: q0, times, max_joint_speed, max_step, weights,
-        check_depth, singular_tol, free_joint, samples, seed, window)."""
+        check_depth, singular_tol, free_joint, samples, seed, window). With this IK's scene or
+        self-collision checks, solutions that collide are left out; its posture goals (q_ref,
+        posture_weight, limit_margin_weight) are refused."""
         from .planning import plan
 
         return plan(self, targets_, orientations, poses=poses, rpy=rpy, rotvec=rotvec, quat_order=quat_order, q0=q0,

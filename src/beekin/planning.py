@@ -32,7 +32,6 @@ before chose for it: memory bounded by the window.
 
 from __future__ import annotations
 
-import csv
 import math
 import time
 from dataclasses import dataclass
@@ -80,7 +79,10 @@ class PathPlan:
             when every pose is reached and no step switches; unreachable: pose indices without a
             solution; solutions: (m,) nodes (solutions with their 2 pi copies) per pose; checked /
             rejected: pairs bisected / found discontinuous; plans: dynamic programmes run;
-            time_s: wall time [s]; joint_names, robot, solver: names; message: one sentence.
+            time_s: wall time [s]; joint_names, robot, solver: names; message: one sentence;
+            min_clearance: (m,) the smallest signed distance [m] of each pose's configuration to
+            the scene and between the robot's links (inf for unreachable poses), or None without
+            collision checks.
     """
 
     q: np.ndarray
@@ -101,6 +103,7 @@ class PathPlan:
     robot: str
     solver: str
     message: str
+    min_clearance: np.ndarray | None = None
 
     @property
     def switch_indices(self) -> list:
@@ -108,32 +111,50 @@ class PathPlan:
         return [s.index for s in self.switches]
 
     def columns(self) -> dict:
-        """The plan as named columns: pose, one per joint, step (into this pose, 0 for pose 0),
-        switch (bool), singular (bool), sigma_min."""
+        """The plan as named columns, each (m,): pose (0-based), one per joint named as the robot's
+        joints [rad or m] (q_1 .. q_n where two names are equal or a name is one of the other
+        columns'), step (the largest joint change into this pose [rad or m], 0 for pose 0), switch
+        (bool: a switch into this pose), singular (bool: near a singularity), sigma_min (the task
+        Jacobian's smallest singular value) and, when the plan kept clear of a scene,
+        min_clearance [m]."""
         m = len(self.q)
         step = np.zeros(m)
         step[1:] = self.steps
         switch = np.zeros(m, dtype=bool)
         switch[[s.index for s in self.switches]] = True
+        fixed = ["pose", "step", "switch", "singular", "sigma_min", "min_clearance"]
+        names = list(self.joint_names)
+        if len(set(names)) != len(names) or set(names) & set(fixed):
+            names = [f"q_{j + 1}" for j in range(len(names))]
         cols = {"pose": np.arange(m)}
-        cols.update({name: self.q[:, j] for j, name in enumerate(self.joint_names)})
+        cols.update({name: self.q[:, j] for j, name in enumerate(names)})
         cols.update({"step": step, "switch": switch, "singular": self.singular, "sigma_min": self.sigma_min})
+        if self.min_clearance is not None:
+            cols["min_clearance"] = self.min_clearance
         return cols
 
     def to_frame(self):
-        """A pandas DataFrame of `columns` (pandas: the `tables` extra)."""
+        """A pandas DataFrame of `columns`, one row per pose (pandas: the `tables` extra)."""
         from ._optional import require
 
         return require("pandas", "PathPlan.to_frame").DataFrame(self.columns())
 
+    def write(self, path) -> None:
+        """Write `to_frame()` to `path` as CSV (.csv) or Parquet (.parquet, .pq), by its suffix, with
+        beekin's table writer (the one the command line's result tables go through; pandas and
+        pyarrow: the `parquet` extra). The file appears whole or not at all: a failed write leaves
+        an existing file at `path` as it was and raises a one-line InvalidInputError."""
+        from .targets_io import write_table
+
+        write_table(path, self.to_frame())
+
     def to_csv(self, path) -> None:
-        """Write `columns` as CSV with a header row (joint values [rad or m])."""
-        cols = self.columns()
-        with open(path, "w", newline="") as handle:
-            writer = csv.writer(handle)
-            writer.writerow(list(cols))
-            for row in zip(*cols.values()):
-                writer.writerow([repr(float(v)) if isinstance(v, (float, np.floating)) else int(v) for v in row])
+        """write(path) for a .csv path."""
+        from pathlib import Path
+
+        if Path(path).suffix.lower() != ".csv":
+            raise InvalidInputError(f"{path}: to_csv writes .csv files; use write() for .parquet")
+        self.write(path)
 
 
 # -------------------------------------------------------------------------------- validation
@@ -201,7 +222,7 @@ def solution_layers(ik, positions: np.ndarray, rotations: np.ndarray | None, *, 
     layers also get the answers of warm-started tracks (_with_tracks), from q0 (n,) when given."""
     template = ik.problem_at(positions[0], None if rotations is None else rotations[0])
     robot = template.robot
-    if rotations is not None and not template.checks_collisions and template.record.secondary is None:
+    if rotations is not None and template.record.secondary is None:
         closed = get_solver("analytic")()
         try:
             listed = closed.batches_branches(template)
@@ -210,10 +231,15 @@ def solution_layers(ik, positions: np.ndarray, rotations: np.ndarray | None, *, 
         if listed:
             row, _branch, q, pe, re, _fun, _copies, _found = closed.all_batch(template, positions, rotations)
             ok = (pe <= template.tol) & (re <= template.rot_tol)
+            if template.checks_collisions:  # a solution that collides is no node
+                ok &= template.min_clearances(q) >= template.record.collision.margin
             row, q = row[ok], q[ok]
             cuts = np.searchsorted(row, np.arange(1, len(positions)))
-            return np.split(q, cuts), "closed form"
+            return np.split(q, cuts), "closed form" + (", colliding solutions left out" if template.checks_collisions
+                                                       else "")
     options = {"seed": seed}
+    if template.checks_collisions:
+        options["collision_free_only"] = True
     where = "solve_all"
     if robot.dof == 7 and rotations is not None:
         if free_joint is None:
@@ -522,6 +548,12 @@ def plan(ik, positions=None, orientations=None, *, poses=None, rpy=None, rotvec=
         raise InvalidInputError(f"check_depth must be an integer >= 0 (0: no continuity check); got {check_depth!r}")
     singular_tol = _validate.as_positive(singular_tol, "singular_tol")
     samples = _validate.as_count(samples, "samples", error=InvalidInputError)
+    given = ik.options
+    posture = [name for name, on in (("q_ref", given["q_ref"] is not None), ("posture_weight", given["posture_weight"] > 0),
+                                     ("limit_margin_weight", given["limit_margin_weight"] > 0)) if on]
+    if posture:
+        raise InvalidInputError(f"plan_path does not take {' / '.join(posture)}: it chooses among every solution "
+                                "of every pose by joint travel; weigh the joints with weights=, or start it from q0=")
     window = _validate.as_count(window, "window", optional=True, error=InvalidInputError)
     if window is not None and window < 2:
         raise InvalidInputError(f"window must be at least 2 poses; got {window}")
@@ -572,6 +604,11 @@ def plan(ik, positions=None, orientations=None, *, poses=None, rpy=None, rotvec=
     if start_q is not None and reached.size:
         travel += float((np.abs(q[reached[0]] - start_q) * w).sum())
     sigma = _sigma_min(ik, q, rotations is not None)
+    clearance = None
+    template = ik.problem_at(positions[0], None if rotations is None else rotations[0])
+    if template.checks_collisions:
+        clearance = np.full(m, np.inf)
+        clearance[reached] = template.min_clearances(q[reached])
     singular = sigma < singular_tol
     elapsed = time.perf_counter() - clock
     success = not unreachable and not switches
@@ -585,7 +622,8 @@ def plan(ik, positions=None, orientations=None, *, poses=None, rpy=None, rotvec=
             parts.append(f"{len(switches)} switches (first into pose {switches[0].index})")
         message = "; ".join(parts) + f" ({where})"
     return PathPlan(q, steps, bounds, switches, singular, sigma, travel, success, unreachable, node_counts, checked,
-                    rejected, plans, elapsed, tuple(robot.joint_names), robot.name, ik.options["solver"], message)
+                    rejected, plans, elapsed, tuple(robot.joint_names), robot.name, ik.options["solver"], message,
+                    clearance)
 
 
 def _plan_piece(ik, positions, rotations, start_q, held, bounds, q0_bound, w, *, check_depth, free_joint, samples, seed):
@@ -644,7 +682,7 @@ def _plan_piece(ik, positions, rotations, start_q, held, bounds, q0_bound, w, *,
                         continue  # a switch already, or checked
                     keys.append(key)
                     edges.append((layers[s - 1], layers[s], chosen_q[s - 1], chosen_q[s], bound))
-                if edges and where == "closed form":
+                if edges and where.startswith("closed form"):
                     found = joined_closed_form(ik, positions, rotations, edges, int(check_depth))
                 else:
                     found = [joined(ik, positions, rotations, *edge, int(check_depth)) for edge in edges]

@@ -312,7 +312,7 @@ def cmd_solve_path(args: argparse.Namespace) -> int:
     from ..targets_io import ChunkedTableWriter, count_rows, iter_targets, read_targets
 
     if args.plan:
-        return cmd_plan_path(args, _result_frame, ChunkedTableWriter, read_targets)
+        return cmd_plan_path(args, _result_frame, read_targets)
     for flag in ("max_joint_speed", "time_column", "window"):
         if getattr(args, flag) is not None:
             raise InvalidInputError(f"--{flag.replace('_', '-')} applies to solve-path --plan only")

@@ -13,7 +13,8 @@ def add_plan_arguments(p) -> None:
     """--plan and its options, on the solve-path parser."""
     p.add_argument("--plan", action="store_true",
                    help="plan the path across every solution of every pose (fewest branch switches, then least "
-                        "joint travel) instead of warm-starting pose by pose; the whole table at once")
+                        "joint travel) instead of warm-starting pose by pose; the whole table at once; with "
+                        "--scene / --self-collision a colliding solution is never chosen (the table gains min_clearance)")
     p.add_argument("--max-joint-speed", nargs="+", type=float, metavar="V", default=None,
                    help="with --plan: joint speed bound [rad/s or m/s], one value or one per joint; needs --time-column")
     p.add_argument("--time-column", metavar="NAME", default=None,
@@ -25,19 +26,23 @@ def add_plan_arguments(p) -> None:
                         "by N, not the path (the table itself is still read whole)")
 
 
-def cmd_plan_path(args: argparse.Namespace, frame_of, writer_of, read_all) -> int:
+def cmd_plan_path(args: argparse.Namespace, frame_of, read_all) -> int:
     """solve-path --plan: read every pose, plan, write the joint table (row, the input's other
     columns, one column per joint [rad or m], position / orientation error, success, step, switch,
-    singular, sigma_min); exit 1 when the plan has a switch or an unreachable pose."""
+    singular, sigma_min; with --scene / --self-collision also min_clearance [m]) with the writer of
+    PathPlan.write (beekin.targets_io.write_table: the file appears whole or not at all); exit 1
+    when the plan has a switch or an unreachable pose."""
     import numpy as np
 
     from ..api import plan_path
     from ..kinematics.fk import fk_batch
+    from ..targets_io import check_table_path, write_table
+    from .core_commands import _collision_options
 
-    for flag, given in (("--collision / --scene / --self-collision", getattr(args, "scene", None)
-                         or getattr(args, "self_collision", False)), ("--q-ref", args.q_ref), ("--plot", args.plot)):
+    for flag, given in (("--q-ref", args.q_ref), ("--posture-weight", args.posture_weight), ("--plot", args.plot)):
         if given:
             raise InvalidInputError(f"{flag} does not apply to solve-path --plan")
+    check_table_path(args.out)  # an unusable output name refused before the work
     robot = robot_from_args(args)
     table = read_all(args.targets)
     times = None
@@ -51,7 +56,7 @@ def cmd_plan_path(args: argparse.Namespace, frame_of, writer_of, read_all) -> in
     plan = plan_path(robot, table.positions, table.quaternions, quat_order="wxyz", q0=args.q0, times=times,
                      max_joint_speed=speed, max_step=args.max_step, check_depth=args.check_depth, window=args.window,
                      solver=args.solver, seed=args.seed, tol=args.tol, rot_tol=args.rot_tol, tool=args.tool,
-                     orientation_weight=args.rot_weight, **solver_params(args))
+                     orientation_weight=args.rot_weight, **_collision_options(args), **solver_params(args))
     m = len(plan.q)
     reached = np.all(np.isfinite(plan.q), axis=1)
     q = np.where(reached[:, None], plan.q, 0.0)
@@ -68,9 +73,9 @@ def cmd_plan_path(args: argparse.Namespace, frame_of, writer_of, read_all) -> in
     columns = plan.columns()
     switch = columns["switch"]
     success = reached & ~switch
-    extra = {"step": columns["step"], "switch": switch, "singular": plan.singular, "sigma_min": plan.sigma_min}
-    with writer_of(args.out) as writer:
-        writer.write(frame_of(robot, table.rows, plan.q, pos_err, rot_err, success, extra, table.passthrough))
+    extra = {name: columns[name] for name in ("step", "switch", "singular", "sigma_min", "min_clearance")
+             if name in columns}
+    write_table(args.out, frame_of(robot, table.rows, plan.q, pos_err, rot_err, success, extra, table.passthrough))
     summary = {"robot": robot.name, "solver": plan.solver, "poses": m, "ok": plan.success,
                "switches": [{"row": int(table.rows[s.index]), "joints": list(s.joints), "size": s.size,
                              "reason": s.reason} for s in plan.switches],
