@@ -372,3 +372,94 @@ def test_a_windowed_plan_joins_its_windows_and_reports_switches_where_they_are()
         assert f"planned {window} poses at a time" in windowed.message
     with pytest.raises(InvalidInputError, match="window must be at least 2"):
         beekin.plan_path(robot, poses=poses, window=1)
+
+
+def joint_origins(robot, q):
+    """(n + 1, 3) the origin of every joint frame and of the flange [m] at q (n,) of a revolute
+    chain: the product base pre_0 Rz(q_0) pre_1 ... in numpy, independent of beekin's kernels."""
+    T = np.asarray(robot.base, dtype=float)
+    out = []
+    for k in range(robot.dof):
+        T = T @ np.asarray(robot.pre[k])
+        out.append(T[:3, 3])
+        c, s = np.cos(q[k]), np.sin(q[k])
+        T = T @ np.array([[c, -s, 0, 0], [s, c, 0, 0], [0, 0, 1, 0], [0, 0, 0, 1]])
+    out.append((T @ np.asarray(robot.post) @ np.asarray(robot.tool))[:3, 3])
+    return np.array(out)
+
+
+def test_a_scene_leaves_the_colliding_solutions_out_of_the_plan():
+    """UR5 links as capsules of radius r between its joint origins (RobotGeometry.skeleton) above a
+    floor z = h: each capsule clears the floor by min(z of its ends) - h - r, computed here from a
+    numpy chain. The unconstrained plan puts a link through the floor; the plan with the scene keeps
+    every pose clear, still reaches every pose without a switch, and reports the same clearances."""
+    robot = beekin.load_robot("ur5")
+    radius, floor = 0.03, -0.05
+    geometry = beekin.RobotGeometry.skeleton(robot, radius)
+    scene = beekin.Scene().add_halfspace([0, 0, 1], floor, name="floor")
+
+    def clearance(qs):
+        rows = []
+        for row in qs:
+            origins = joint_origins(robot, row)
+            np.testing.assert_allclose(origins[-1], beekin.fk(robot, row)[:3, 3], atol=1e-12)  # the chain is FK's
+            rows.append(origins[:, 2].min() - floor - radius)
+        return np.array(rows)
+
+    q = trajectory(UR5_A, UR5_B, 20)
+    poses = beekin.fk_batch(robot, q)
+    free = beekin.plan_path(robot, poses=poses, max_step=0.3)
+    assert free.min_clearance is None and clearance(free.q).min() < 0  # through the floor
+    plan = beekin.plan_path(robot, poses=poses, max_step=0.3, scene=scene, geometry=geometry)
+    assert plan.success and plan.switches == []
+    np.testing.assert_allclose(beekin.fk_batch(robot, plan.q), poses, atol=1e-9)
+    assert clearance(plan.q).min() >= 0
+    np.testing.assert_allclose(plan.min_clearance, clearance(plan.q), atol=1e-9)
+    assert plan.solutions.max() < free.solutions.min()  # fewer nodes: the colliding ones left out
+    assert "min_clearance" in plan.columns() and "min_clearance" not in free.columns()
+    # the same through an IK that holds the scene
+    held = beekin.IK(robot, scene=scene, geometry=geometry).plan_path(poses=poses, max_step=0.3)
+    np.testing.assert_array_equal(held.q, plan.q)
+
+
+@pytest.mark.parametrize("options", [{"q_ref": UR5_A}, {"q_ref": UR5_A, "posture_weight": 0.1},
+                                     {"limit_margin_weight": 0.1}])
+def test_posture_goals_are_refused_in_one_line(options):
+    robot = beekin.load_robot("ur5")
+    poses = beekin.fk_batch(robot, trajectory(UR5_A, UR5_B, 5))
+    for call in (lambda: beekin.plan_path(robot, poses=poses, **options),
+                 lambda: beekin.IK(robot, **options).plan_path(poses=poses)):
+        with pytest.raises(InvalidInputError, match="plan_path does not take") as info:
+            call()
+        assert "\n" not in str(info.value) and "weights=" in str(info.value)
+
+
+def test_cli_solve_path_plan_keeps_clear_of_a_scene_file(tmp_path, capsys):
+    """A 4-joint arm with URDF collision shapes under a board, position targets: the table's
+    min_clearance is each planned configuration's clearance (as IKProblem.clearance finds it) and
+    at least the scene's margin."""
+    import json
+    from pathlib import Path
+
+    import pandas as pd
+
+    from beekin.cli import main
+
+    arm = Path(__file__).parent / "data" / "collision_arm.urdf"
+    scene = tmp_path / "scene.toml"
+    scene.write_text('margin = 0.01\n[[obstacle]]\nshape = "box"\ncenter = [0.45, 0, 0.62]\nsize = [0.3, 0.6, 0.04]\n')
+    targets, out = tmp_path / "t.csv", tmp_path / "plan.parquet"
+    points = np.linspace([0.55, 0.0, 0.25], [0.5, 0.1, 0.3], 4)
+    pd.DataFrame(points, columns=["x", "y", "z"]).to_csv(targets, index=False)
+    code = main(["solve-path", str(arm), "--targets", str(targets), "--out", str(out), "--plan", "--max-step", "0.5",
+                 "--scene", str(scene), "--self-collision", "--json"])
+    summary = json.loads(capsys.readouterr().out)
+    assert code == 0 and summary["ok"] and summary["min_clearance"] >= 0.01
+    robot = beekin.load_robot(arm)
+    table = pd.read_parquet(out)
+    q = table[list(robot.joint_names)].to_numpy()
+    problem = beekin.IK(robot, scene=beekin.load_scene(scene), self_collision=True).problem_at(points[0], None)
+    np.testing.assert_allclose(table["min_clearance"], [problem.clearance(row)[0] for row in q], atol=1e-12)
+    assert (table["min_clearance"] >= 0.01).all() and table["success"].all()
+    tips = beekin.fk_batch(robot, q)[:, :3, 3]
+    np.testing.assert_allclose(tips, points, atol=1e-6)

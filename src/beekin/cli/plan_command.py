@@ -82,6 +82,9 @@ def cmd_plan_path(args: argparse.Namespace, frame_of, read_all) -> int:
                "unreachable_rows": [int(table.rows[i]) for i in plan.unreachable],
                "singular_rows": int(plan.singular.sum()), "max_step": float(plan.steps.max()) if m > 1 else 0.0,
                "travel": plan.travel, "time_s": plan.time_s}
+    if plan.min_clearance is not None:
+        finite = plan.min_clearance[np.isfinite(plan.min_clearance)]
+        summary["min_clearance"] = float(finite.min()) if finite.size else None
     if args.json:
         print_json(summary)
     else:
