@@ -7,7 +7,8 @@ warm-started from q0 and from solutions of the first pose), each expanded into i
 copies of the joints whose limits span more than a turn. These are the layers of a graph; a
 dynamic programme (_kernels.planning.programme, one compiled call) finds the path through it that
 has, first, the fewest branch switches (steps above the per-step bound) and, among those, the least
-weighted joint travel sum_j w_j |dq_j|.
+weighted joint travel sum_j w_j |dq_j|. With collision checks (a scene, self-collision) a
+solution that collides is no node, and the continuity check's interpolated poses are solved clear.
 
 The graph is never built pair by pair. Two nodes differ by a branch pair (base solution a at one
 pose, b at the next) and by their 2 pi copies; a step of less than a turn in every turn joint joins
