@@ -23,6 +23,7 @@ pytest.importorskip("viser")
 import beekin  # noqa: E402
 from beekin.exceptions import InvalidInputError  # noqa: E402
 from beekin.viewer import Viewer  # noqa: E402
+from beekin.viewer.app import MAX_SWITCH_MARKS  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
 ROBOT = "puma560"
@@ -120,6 +121,18 @@ def test_path_playback_of_solved_and_planned_paths_as_the_cli_writes_them(tmp_pa
     with Viewer(ROBOT, port=_free_port(), path=planned) as v:
         v.show_path_pose(switches[0])
         assert "**switch**" in v.state.path_note and f"{len(switches)} switch(es)" in v.state.path_note
+        marks = v._path_slider._impl.props._marks  # the switches marked under the path slider, the ends numbered
+        marked = sorted(int(mark.value) for mark in marks if mark.label in (None, "switch"))
+        assert marked == switches[:MAX_SWITCH_MARKS]
+        assert {(int(mark.value), mark.label) for mark in marks if mark.value not in switches} <= {(0, "0"), (11, "11")}
+    with Viewer(ROBOT, port=_free_port(), path=solved) as v:  # a table that was not planned: no marks
+        assert v._path_slider._impl.props._marks is None
+    # a plan with a few switches: each marked and labelled
+    few = plan.assign(switch=np.isin(np.arange(len(plan)), [3, 7]))
+    few.to_csv(planned, index=False)
+    with Viewer(ROBOT, port=_free_port(), path=planned) as v:
+        labels = {int(mark.value): mark.label for mark in v._path_slider._impl.props._marks}
+        assert labels == {0: "0", 3: "switch", 7: "switch", 11: "11"}
     table.drop(columns=robot.joint_names[5]).to_csv(solved, index=False)
     with pytest.raises(InvalidInputError, match="missing column"):
         Viewer(ROBOT, port=_free_port(), path=solved)

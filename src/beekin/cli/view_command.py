@@ -20,7 +20,7 @@ def add_parsers(sub) -> None:
     p.add_argument("--solver", default="hybrid", help="solver used live (default hybrid)")
     p.add_argument("--position-only", action="store_true", help="solve for the position only (toggle in the panel)")
     p.add_argument("--path", metavar="FILE", help="play back a table written by `beekin solve-path` with a slider "
-                   "(with --plan: its switches and the poses near a singularity said in the panel)")
+                   "(with --plan: its switches and the poses near a singularity said in the panel, its switches marked under the slider)")
     add_seed_argument(p)  # seeds every live solve
     p.add_argument("--scene", metavar="FILE", help="obstacles (a TOML or JSON scene file): drawn, and avoided when "
                                                    "the robot has collision shapes")

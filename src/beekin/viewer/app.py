@@ -90,7 +90,8 @@ class Viewer:
         solver: registry name of the solver used live. full_pose: solve for position and orientation.
         seed: int seed of every solve (the same drag gives the same answers).
         path: optional table written by `beekin solve-path` (one column per joint) played with a slider;
-            a planned path's (`--plan`) switches and poses near a singularity are said in the panel.
+            a planned path's (`--plan`) switches and poses near a singularity are said in the panel,
+            and its switches marked under the slider.
         urdf: optional URDF file whose meshes draw `robot` (its joint names must match).
         verbose: let viser print its own banner.
     """
@@ -465,7 +466,7 @@ class Viewer:
         self._path_slider = None
         if self._path is not None:
             self._path_slider = gui.add_slider("path pose", min=0, max=max(len(self._path) - 1, 1), step=1,
-                                               initial_value=0)
+                                               initial_value=0, marks=path_marks(len(self._path), self._path_switch))
             self._path_slider.on_update(lambda _: self._from_gui(self.show_path_pose, int(self._path_slider.value)))
         self._solver_box.on_update(lambda _: self._from_gui(self.set_solver, self._solver_box.value))
         self._full_box.on_update(lambda _: self._from_gui(self.set_full_pose, self._full_box.value))
@@ -522,6 +523,24 @@ class Viewer:
         for j, value in enumerate(self._q):
             rows.append(f"| {j + 1} | {value:.4f} | [{self.robot.lower[j]:.3g}, {self.robot.upper[j]:.3g}] |")
         self._status.content = text + "\n\n" + "\n".join(rows)
+
+
+MAX_SWITCH_MARKS = 40  # switch poses marked on the path slider at most (the first ones); the panel lists them all
+MAX_SWITCH_LABELS = 8  # marks labelled "switch" at most: more would overlap on the slider
+
+
+def path_marks(m: int, switch) -> tuple | None:
+    """The marks under the path slider of m poses: the first and last pose numbered, and each pose
+    a planned path switches into (switch (m,) bool; None for an unplanned table: no marks) marked,
+    labelled "switch" while there are at most MAX_SWITCH_LABELS of them."""
+    if switch is None:
+        return None
+    at = np.flatnonzero(switch)[:MAX_SWITCH_MARKS].tolist()
+    label = "switch" if len(at) <= MAX_SWITCH_LABELS else None
+    ends = {0: "0", max(m - 1, 1): str(max(m - 1, 1))}
+    marks = [(i, label) if label else i for i in at]
+    marks += [(i, text) for i, text in ends.items() if i not in at]
+    return tuple(sorted(marks, key=lambda x: x[0] if isinstance(x, tuple) else x))
 
 
 def read_joint_path(robot, path) -> np.ndarray:
