@@ -463,3 +463,35 @@ def test_cli_solve_path_plan_keeps_clear_of_a_scene_file(tmp_path, capsys):
     assert (table["min_clearance"] >= 0.01).all() and table["success"].all()
     tips = beekin.fk_batch(robot, q)[:, :3, 3]
     np.testing.assert_allclose(tips, points, atol=1e-6)
+
+
+def test_a_seven_joint_arm_plans_clear_of_a_wall_over_its_self_motion_samples():
+    """The Panda's links as capsules of radius r (RobotGeometry.skeleton) beside a wall y = h: each
+    clears it by min(y of its ends) - h - r (a numpy chain). Its elbow swings through the wall on
+    the unconstrained plan; with the wall, only clear self-motion samples and tracks are nodes."""
+    robot = beekin.load_robot("panda")
+    radius, wall = 0.03, -0.05
+    geometry = beekin.RobotGeometry.skeleton(robot, radius)
+    scene = beekin.Scene().add_halfspace([0, 1, 0], wall, name="wall")
+
+    def clearance(qs):
+        rows = []
+        for row in qs:
+            origins = joint_origins(robot, row)
+            np.testing.assert_allclose(origins[-1], beekin.fk(robot, row)[:3, 3], atol=1e-12)
+            rows.append(origins[:, 1].min() - wall - radius)
+        return np.array(rows)
+
+    middle = 0.5 * (robot.lower + robot.upper)
+    q = trajectory(middle + 0.1, middle + [0.2, 0.25, 0.15, 0.2, 0.2, 0.3, 0.2], 6)
+    poses = beekin.fk_batch(robot, q)
+    free = beekin.plan_path(robot, poses=poses, max_step=0.3, samples=24)
+    assert free.success and clearance(free.q).min() < 0
+    plan = beekin.plan_path(robot, poses=poses, max_step=0.3, samples=24, scene=scene, geometry=geometry)
+    assert plan.success
+    reached = beekin.fk_batch(robot, plan.q)  # within the IK's tolerances (1e-6 m, 1e-6 rad): tracks are searched
+    assert np.linalg.norm(reached[:, :3, 3] - poses[:, :3, 3], axis=1).max() <= 1e-6
+    cos = (np.einsum("kji,kji->k", reached[:, :3, :3], poses[:, :3, :3]) - 1) / 2
+    assert np.arccos(np.clip(cos, -1, 1)).max() <= 1e-6
+    assert clearance(plan.q).min() >= 0
+    np.testing.assert_allclose(plan.min_clearance, clearance(plan.q), atol=1e-9)

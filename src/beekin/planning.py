@@ -249,13 +249,34 @@ def solution_layers(ik, positions: np.ndarray, rotations: np.ndarray | None, *, 
         where = f"self-motion samples (joint {options['free_joint']}, {samples} values)"
     layers = []
     for i in range(len(positions)):
-        found = ik.solve_all(positions[i], None if rotations is None else rotations[i], **options)
-        qs = [r.q for r in found if r.success]
+        rotation = None if rotations is None else rotations[i]
+        if "free_joint" in options:
+            qs = swept_solutions(ik, positions[i], rotation, options["free_joint"], samples, seed)
+        else:
+            qs = [r.q for r in ik.solve_all(positions[i], rotation, **options) if r.success]
         layers.append(np.array(qs, dtype=float).reshape(-1, robot.dof))
     if robot.dof > (6 if rotations is not None else 3) and len(positions) > 1:
         layers = _with_tracks(ik, positions, rotations, layers, q0, seed)
         where += f" and {TRACKS} warm-started tracks"
     return layers, where
+
+
+def swept_solutions(ik, position: np.ndarray, rotation: np.ndarray, free_joint: int, samples: int, seed=0) -> list:
+    """The (n,) solutions [rad or m] of solve_all(free_joint=..., samples=...) at the pose (position
+    (3,) [m], rotation (3, 3)) that meet the IK's tolerances; with collision checks, sampled on the
+    unchecked chain (the sweep checks none) and those that collide left out."""
+    if not ik.problem_at(position, rotation).checks_collisions:
+        return [r.q for r in ik.solve_all(position, rotation, free_joint=free_joint, samples=samples, seed=seed)
+                if r.success]
+    import dataclasses
+
+    from .multi import _swept
+
+    problem = ik.problem_at(position, rotation)
+    plain = dataclasses.replace(problem, scene=None, self_collision=False)
+    qs = np.array([r.q for r in _swept(plain, free_joint, samples, seed, None) if r.success],
+                  dtype=float).reshape(-1, ik.robot.dof)
+    return list(qs[problem.min_clearances(qs) >= problem.record.collision.margin])
 
 
 TRACKS = 8  # a redundant arm's warm-started tracks added to its sampled solutions (solution_layers)
@@ -297,7 +318,7 @@ def redundant_joint(ik, position: np.ndarray, rotation: np.ndarray, samples: int
             family = decompose_frames(robot.name, F, T).family
         except RobotModelError:
             continue
-        found = sum(r.success for r in ik.solve_all(position, rotation, free_joint=k, samples=samples, seed=seed))
+        found = len(swept_solutions(ik, position, rotation, k, samples, seed))
         # a closed form before a 1-D search (its every sample a search), then a joint spanning less than a
         # turn (a swept turn joint repeats its samples a turn apart), then the most solutions
         score = (int(found > 0 and family != FAMILY_TWO_INTERSECTING_SEARCH), int(found > 0 and not turn[k]), found)
