@@ -73,7 +73,8 @@ def _common(p) -> None:
     p.add_argument("--param", action="append", metavar="NAME=VALUE", help=parameter_help("max_starts=500"))
     p.add_argument("--json", action="store_true", help="print the summary as JSON")
     p.add_argument("--scene", metavar="FILE", help="obstacles to keep clear of (a TOML or JSON scene file); adds "
-                   "the columns min_clearance [m] and collision_free")
+                   "the columns min_clearance [m] and collision_free (with --plan: min_clearance; no "
+                   "colliding solution is planned)")
     p.add_argument("--self-collision", action="store_true",
                    help="keep the robot clear of itself (URDF <collision> shapes); adds the same columns")
     add_time_limit_argument(p)
