@@ -1,3 +1,5 @@
+import pickle
+
 import numpy as np
 import pytest
 
@@ -112,6 +114,13 @@ def test_solve_all_with_the_analytic_solver_and_max_solutions(puma):
         len(c) for c in found.copies)
     assert all(r.success for r in found)
     assert len(solve_all(puma, T[:3, 3], orientation=T[:3, :3], max_solutions=3, seed=0)) == 3
+    # read as a table: the stacked arrays are the entries' own, each entry a plain IKResult
+    np.testing.assert_array_equal(found.q, [r.q for r in found])
+    assert found.success.all() and found.position_error.max() <= 1e-6 and found.orientation_error.max() <= 1e-6
+    np.testing.assert_allclose(beekin.fk_batch(puma, found.q), np.broadcast_to(T, (8, 4, 4)), atol=1e-9)
+    copy = pickle.loads(pickle.dumps(found[0]))
+    assert type(found[0]) is type(copy) is beekin.IKResult and repr(copy) == repr(found[0])
+    assert copy.solver == "analytic" and copy.robot == puma.name and copy.joint_names == puma.joint_names
 
 
 def test_solve_all_unreachable_and_bad_input(puma):

@@ -23,6 +23,12 @@ def test_batch_equals_one_by_one_solves(puma, targets):
         assert batch.position_error[i] == single.position_error and batch.nfev[i] == single.nfev
     reached = beekin.fk_batch(puma, batch.q)[:, :3, 3]
     np.testing.assert_allclose(batch.position_error, np.linalg.norm(reached - targets, axis=1), atol=1e-15)
+    for i, one in enumerate(batch):  # each row read as an IKResult
+        assert isinstance(one, beekin.IKResult) and one.success == batch.success[i] and one.nfev == batch.nfev[i]
+        np.testing.assert_array_equal(one.q, batch.q[i])
+        assert one.position_error == batch.position_error[i]
+        assert one.message.startswith("target reached" if one.success else "the target was not reached")
+    assert i == len(targets) - 1
 
 
 def test_worker_count_does_not_change_answers(puma, targets):

@@ -91,6 +91,9 @@ def test_unreachable_pose_is_reported_by_index(puma):
     result = beekin.solve_path(puma, positions, q0=PUMA_START, max_nfev=2000)
     assert result.failed_index == 13 and not result.ok
     assert not result.success[13] and result.success[:13].all()
+    assert len(result) == 20 and result[12].success and not result[13].success  # a pose read as an IKResult
+    assert result[13].message.startswith("pose 13 failed") and result[13].position_error == result.position_error[13]
+    np.testing.assert_array_equal(result[12].q, result.q[12])
 
 
 def test_max_step_flags_a_jump(puma):

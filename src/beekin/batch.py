@@ -16,6 +16,7 @@ import numpy as np
 from . import _cluster, _seeding, _validate
 from ._kernels.threads import set_threads
 from .exceptions import InvalidInputError
+from .result import IKResult, table_row
 from .targets import stacked_targets
 
 
@@ -46,6 +47,11 @@ class BatchResult:
 
     def __len__(self) -> int:
         return len(self.success)
+
+    def __getitem__(self, i: int) -> IKResult:
+        """The IKResult of target i (see beekin.result.table_row: its q, errors, success, nfev,
+        time and clearance; fun NaN, status converged or max_iterations)."""
+        return table_row(self, i, self.nfev[i], self.time_s[i], "the target was not reached within the tolerances")
 
     def summary(self) -> dict:
         """count, success rate, error quantiles (50/90/99/max) and solves per second."""

@@ -32,7 +32,9 @@ def joint_distance(robot, a: np.ndarray, b: np.ndarray) -> np.ndarray:
 
 
 class Solutions(list):
-    """The list of IKResult solve_all returns (a list: index, iterate, len as usual), with:
+    """The list of IKResult solve_all returns (a list: index, iterate, len as usual), read as a
+    table too: q (k, n), position_error (k,), orientation_error (k,) or None and success (k,) stack
+    every entry's; and:
 
     copies: one (m_i, n) array [rad or m] per entry: the entry's in-limit 2 pi copies (itself first);
     branch: one int per entry, the branch it belongs to (entries of one branch share it when the
@@ -61,6 +63,28 @@ class Solutions(list):
         self.branch = list(branch)
         self.complete = bool(complete)
         self.warning = warning
+
+    @property
+    def q(self) -> np.ndarray:
+        """(k, n) every entry's joint vector [rad or m], stacked (a new array)."""
+        return np.array([r.q for r in self], dtype=float).reshape(len(self), -1 if len(self) else 0)
+
+    @property
+    def position_error(self) -> np.ndarray:
+        """(k,) every entry's position error [m]."""
+        return np.array([r.position_error for r in self], dtype=float)
+
+    @property
+    def orientation_error(self) -> np.ndarray | None:
+        """(k,) every entry's orientation error [rad], or None for a position-only target."""
+        if any(r.orientation_error is None for r in self):
+            return None
+        return np.array([r.orientation_error for r in self], dtype=float)
+
+    @property
+    def success(self) -> np.ndarray:
+        """(k,) bool, every entry's success."""
+        return np.array([r.success for r in self], dtype=bool)
 
     @property
     def copies(self) -> list:

@@ -9,6 +9,7 @@ import numpy as np
 
 from . import _seeding, _validate
 from .exceptions import InvalidInputError
+from .result import IKResult, table_row
 from .robot.limits import wrap_continuous
 from .targets import stacked_targets
 
@@ -54,6 +55,16 @@ class PathResult:
     min_clearance: np.ndarray | None = None
     collision_free: np.ndarray | None = None
     first_collision: int | None = None
+
+    def __len__(self) -> int:
+        return len(self.success)
+
+    def __getitem__(self, i: int) -> IKResult:
+        """The IKResult of pose i (see beekin.result.table_row: its q, errors, success and
+        clearance; fun NaN, status converged or max_iterations, time_s the path's time shared out)."""
+        return table_row(self, i, 0, self.time_s / max(len(self), 1),
+                         f"pose {i} failed (a tolerance missed, a collision or a step above max_step; step "
+                         f"{float(self.steps[i]):.3g})")
 
     @property
     def ok(self) -> bool:

@@ -3,8 +3,8 @@
 from __future__ import annotations
 
 import enum
-from dataclasses import dataclass, field
-from typing import Any, Mapping
+from dataclasses import MISSING, dataclass, field, fields
+from typing import Any, Mapping, NamedTuple
 
 import numpy as np
 
@@ -80,6 +80,23 @@ class IKResult:
         object.__setattr__(obj, "__dict__", fields)  # the dict becomes the instance's own
         return obj
 
+    @classmethod
+    def _from_row(cls, shared: "RowShared", q: np.ndarray, fun: float, position_error: float,
+                  orientation_error: float | None, success: bool, status: Status) -> "IKResult":
+        """An IKResult of one row of a compiled call that answered many at once (a closed form's
+        branches): the row's own fields set, the fields every row shares derived from `shared` on
+        first read (_SharedField), so listing 16 branches builds 7 dict entries each, not 20."""
+        obj = object.__new__(cls)
+        d = obj.__dict__  # (set one key at a time: measured faster than a literal or an update)
+        d["q"] = q
+        d["fun"] = fun
+        d["position_error"] = position_error
+        d["orientation_error"] = orientation_error
+        d["success"] = success
+        d["status"] = status
+        d["_shared"] = shared
+        return obj
+
     def to_dict(self, *, history: bool = False) -> dict[str, Any]:
         """A JSON-ready dict (q in radians / metres)."""
         out: dict[str, Any] = {
@@ -106,3 +123,77 @@ class IKResult:
         if history:
             out["history"] = [float(v) for v in self.history]
         return out
+
+
+REACHED = "target reached within the tolerance"
+
+
+class RowShared(NamedTuple):
+    """What the IKResults of one compiled call's rows share (IKResult._from_row): time_s [s] (the
+    call's time shared out), robot name, tol [m], rot_tol [rad], joint_names, params (each result
+    gets its own copy), solver name, nfev and nit per row, and `missed`, the start of the message of
+    a row that misses a tolerance."""
+
+    time_s: float
+    robot: str
+    tol: float
+    rot_tol: float | None
+    joint_names: tuple
+    params: Mapping[str, Any]
+    solver: str
+    nfev: int
+    nit: int
+    missed: str
+
+
+class _SharedField:
+    """A field of an IKResult built by _from_row, derived on first read with the others of its kind
+    from the instance's RowShared and its own errors (a non-data descriptor: the instance's __dict__
+    answers every later read, and a result built with every field never reaches it). On the class,
+    and for a result built without the field, it gives the field's dataclass default."""
+
+    __slots__ = ("name", "default")
+
+    def __init__(self, name: str, default):
+        self.name = name
+        self.default = default
+
+    def __get__(self, obj, owner=None):
+        d = None if obj is None else obj.__dict__
+        shared = None if d is None else d.get("_shared")
+        if shared is None:
+            if self.default is MISSING:
+                raise AttributeError(self.name)
+            return self.default
+        pe, re = d["position_error"], d["orientation_error"]
+        message = REACHED if d["success"] else f"{shared.missed}: position error {pe:.3g} m, orientation error {re:.3g} rad"
+        d.update(time_s=shared.time_s, robot=shared.robot, tol=shared.tol, rot_tol=shared.rot_tol, message=message,
+                 joint_names=shared.joint_names, params=dict(shared.params), history=np.array([d["fun"]]),
+                 solver=shared.solver, nfev=shared.nfev, nit=shared.nit)
+        del d["_shared"]
+        return d[self.name]
+
+
+for _field in fields(IKResult):
+    if _field.name in ("time_s", "robot", "tol", "rot_tol", "message", "params", "history", "joint_names", "solver",
+                       "nfev", "nit"):
+        setattr(IKResult, _field.name, _SharedField(_field.name, _field.default))
+del _field
+
+
+def table_row(table, i: int, nfev: int, time_s: float, missed: str) -> IKResult:
+    """IKResult of row i of a table of results (BatchResult, PathResult: q (m, n), position_error
+    (m,) [m], orientation_error (m,) [rad] or None, success (m,), solver, robot, min_clearance and
+    collision_free (m,) or None): q a copy of the row; status CONVERGED where the row succeeded,
+    else MAX_ITERATIONS (a table does not keep why a failed row ended); fun NaN (a table does not
+    keep the objective); nfev and time_s [s] as given; `missed` says why a row fails."""
+    pe = float(table.position_error[i])
+    re = None if table.orientation_error is None else float(table.orientation_error[i])
+    ok = bool(table.success[i])
+    clear = None if table.min_clearance is None else float(table.min_clearance[i])
+    free = None if table.collision_free is None else bool(table.collision_free[i])
+    errors = f"position error {pe:.3g} m" + ("" if re is None else f", orientation error {re:.3g} rad")
+    return IKResult(np.array(table.q[i], dtype=float), float("nan"), pe, re, ok,
+                    Status.CONVERGED if ok else Status.MAX_ITERATIONS, REACHED if ok else f"{missed}: {errors}",
+                    int(nfev), 0, float(time_s), table.solver, {}, np.empty(0), table.robot,
+                    min_clearance=clear, collision_free=free)

@@ -28,13 +28,14 @@ from .._seeding import check_seed
 from ..exceptions import InvalidInputError
 from ..kinematics.decompose import decompose, invert_pose, nearest_copies, turn_copies, turn_joints
 from ..problem import robot_data
-from ..result import IKResult, Status
+from ..result import REACHED, IKResult, RowShared, Status
 from ..robot.library import load_robot
 from .base import Solver, register
 from .branches import Found, cap_warning, checked, first_answer, order
 from .parameters import SolverParams
 
-_REACHED = "target reached within the tolerance"
+_REACHED = REACHED
+_MISSES = "closed-form branch misses the tolerance"  # (the start of a missed branch's message)
 _CONVERGED, _MISSED = Status.CONVERGED, Status.MAX_ITERATIONS
 CHECK_TOL = 1e-10  # [m and -] largest entry-wise FK residual of a returned solution
 
@@ -145,93 +146,20 @@ EMPTY_REF = _EMPTY  # no reference posture (the entry kernels' ref of length 0)
 ROWS_SHAPE = (MAX_BRANCHES, ROW_WIDTH)  # the entry kernel's output table for one pose
 
 
-def _every_field(obj) -> dict:
-    """Every field of a fast-path result, by name (each computed if not yet)."""
-    return {name: getattr(obj, name) for name in IKResult.__dataclass_fields__}
-
-
-def _rebuilt(fields: dict) -> IKResult:
-    return IKResult._from_fields(fields)
-
-
-class _FastResult(IKResult):
-    """An IKResult of the closed form's fast paths whose fields are not all in its __dict__ yet: it
-    prints as an IKResult, and a copy or a pickle of it is a plain IKResult with every field."""
-
-    def __repr__(self) -> str:
-        return IKResult.__repr__(self).replace(type(self).__qualname__, "IKResult", 1)
-
-    def __reduce_ex__(self, protocol):
-        return _rebuilt, (_every_field(self),)
-
-
-class _Late:
-    """A field of _BranchResult computed on first read, with the others of its kind, from the
-    entry's "_call" (time_s [s], robot name, tol, rot_tol) and its core fields (a non-data
-    descriptor: the instance's __dict__ answers every later read)."""
-
-    __slots__ = ("name",)
-
-    def __init__(self, name: str):
-        self.name = name
-
-    def __get__(self, obj, owner=None):
-        if obj is None:
-            return getattr(IKResult, self.name)
-        d = obj.__dict__
-        call = d.get("_call")
-        if call is None:
-            raise AttributeError(self.name)
-        per, robot_name, tol, rot_tol, joint_names = call
-        pe, re = d["position_error"], d["orientation_error"]
-        message = (_REACHED if d["success"] else "closed-form branch misses the tolerance: "
-                   f"position error {pe:.3g} m, orientation error {re:.3g} rad")
-        d.update(time_s=per, robot=robot_name, tol=tol, rot_tol=rot_tol, message=message, joint_names=joint_names,
-                 params=dict(_DEFAULT_PARAMS), history=np.array([d["fun"]]))
-        return d[self.name]
-
-
-class _BranchResult(_FastResult):
-    """An entry of solve_all on the closed form's fast path: q (a view of its kernel row's angles),
-    fun, the errors, success and status set when built; nfev, nit, solver and the collision
-    fields (the same for every closed-form branch without collision checks) read from the class;
-    the rest computed on first read (_Late): seven dict entries per branch to build, where solve_all
-    lists up to 16 branches."""
-
-    nfev = 1  # (class attributes: an instance's own __dict__, as dataclasses.replace gives it, comes first)
-    nit = 1
-    solver = "analytic"
-    min_clearance = None
-    collision_free = None
-    closest_pair = None
-
-
-for _field in ("time_s", "robot", "tol", "rot_tol", "message", "params", "history", "joint_names"):
-    setattr(_BranchResult, _field, _Late(_field))
-del _field
-
-
 def results_of_rows(rows: np.ndarray, k: int, elapsed: float, robot_name: str, tol: float,
                     rot_tol: float, joint_names: tuple = ()) -> list[IKResult]:
     """IKResults of solve_all from the first k >= 1 of the entry kernel's rows (ROWS_SHAPE) (mode 1):
-    one per branch, the elapsed time [s] shared out; nothing re-solved or re-checked (rows is kept:
-    each q is a view of its row, and the caller hands over rows no one else writes)."""
-    call = (elapsed / k, robot_name, tol, rot_tol, joint_names)
-    new = object.__new__
+    one per branch, the elapsed time [s] shared out (IKResult._from_row: the fields every branch
+    shares derived on first read); nothing re-solved or re-checked (rows is kept: each q is a view
+    of its row, and the caller hands over rows no one else writes)."""
+    shared = RowShared(elapsed / k, robot_name, tol, rot_tol, joint_names, _DEFAULT_PARAMS, "analytic", 1, 1,
+                       _MISSES)
+    row = IKResult._from_row
     out = []
     append = out.append
     for q, (pe, re, f) in zip(rows[:k, :N], rows[:k, COL_POS:COL_FUN + 1].tolist()):
         ok = pe <= tol and re <= rot_tol
-        r = new(_BranchResult)
-        d = r.__dict__  # (set one key at a time: measured faster than a literal or an update)
-        d["q"] = q
-        d["fun"] = f
-        d["position_error"] = pe
-        d["orientation_error"] = re
-        d["success"] = ok
-        d["status"] = _CONVERGED if ok else _MISSED
-        d["_call"] = call
-        append(r)
+        append(row(shared, q, f, pe, re, ok, _CONVERGED if ok else _MISSED))
     return out
 
 
