@@ -20,7 +20,9 @@ from ._kernels.record import ENDED_BUDGET
 from .kinematics.fk import as_joint_vector
 from .result import IKResult, Status
 from .robot.model import REVOLUTE
-from .solvers.analytic import results_of_rows
+from .solvers.analytic import NOMINAL_PARAMS, results_of_rows
+from .solvers.nominal import FILLED_ROUTE, PolishStats
+from .solvers.nominal import ROUTE as NOMINAL_ROUTE
 from .solvers.base import get_solver
 from .solvers.redundant import sweep
 
@@ -50,13 +52,20 @@ class Solutions(list):
         sweep order.
     starts: None, or for the spread search (the hybrid solver on an arm without a closed form) the
         number of LM descents it ran (from SPREAD_FIRST up to solve_all's `starts`).
+    route: None, or for a near-decomposable arm (beekin.solvers.nominal) "nominal closed form,
+        polished", with "; spread search filled in" when the spread search ran as well.
+    unconverged: None, or on that route the number of the nominal chain's branches whose polish
+        on the true chain did not converge (also said in `warning`; the spread search then fills in).
     """
 
-    __slots__ = ("starts", "sweep", "sample", "_copies", "_robot", "branch", "complete", "warning")
+    __slots__ = ("starts", "sweep", "sample", "_copies", "_robot", "branch", "complete", "warning", "route",
+                 "unconverged")
 
     def __init__(self, results=(), copies=None, branch=(), complete=False, warning=None, robot=None, sweep=None,
-                 sample=(), starts=None):
+                 sample=(), starts=None, route=None, unconverged=None):
         list.__init__(self, results)
+        self.route = route
+        self.unconverged = unconverged
         self.starts = starts
         self.sweep = sweep
         self.sample = list(sample)
@@ -102,9 +111,14 @@ def solutions(ik, position: np.ndarray, rotation: np.ndarray | None, x0=None, se
         raise InvalidParameterError(f"collision_free_only must be True or False; got {collision_free_only!r}")
     if (free_joint is None and rotation is not None and ik.options["q_ref"] is None and joint_weights is None
             and not copies):  # the solver's own listing of every branch in one call, where it has one
-        found = ik.solver.branch_rows(ik.prepared(True), position, rotation, ik.start(x0))
+        prepared = ik.prepared(True)
+        found = ik.solver.branch_rows(prepared, position, rotation, ik.start(x0))
         if found is not None:
             return _listed(ik, found, max_solutions)
+        if attempts is None and patience is None:  # a near-decomposable arm: its nominal closed form, polished
+            found = ik.solver.nominal_rows(prepared, position, rotation, ik.start(x0))
+            if found is not None:
+                return _polished(ik, found, position, rotation, x0, seed, max_solutions, distinct_tol, starts)
     problem = ik.problem_at(position, rotation)
     robot = problem.robot
     ref = problem.q_ref
@@ -136,6 +150,50 @@ def _listed(ik, found, max_solutions) -> Solutions:
         k = max_solutions
     kept = results_of_rows(rows, k, elapsed, robot.name, ik.options["tol"], ik.options["rot_tol"], robot.joint_names)
     return Solutions(kept, None, range(k), warning is None, warning, robot)
+
+
+def _polished(ik, found, position, rotation, x0, seed, max_solutions, distinct_tol, starts) -> Solutions:
+    """The Solutions of Solver.nominal_rows' (rows, k, elapsed [s], stats): every polished branch
+    of the nominal closed form; where a nominal branch did not converge on the true chain, two
+    converged onto one root (a degenerate pose), or none was found, the spread search (the IK's
+    solver's, else the hybrid's) runs too and adds the branches it finds more than distinct_tol
+    from those listed (route and warning say so)."""
+    rows, k, elapsed, stats = found
+    robot = ik.robot
+    tol, rot_tol = ik.options["tol"], ik.options["rot_tol"]
+    polish = PolishStats.of(stats)
+    kept = results_of_rows(rows, k, elapsed, robot.name, tol, rot_tol, robot.joint_names, NOMINAL_PARAMS) if k > 0 else []
+    route, warning = NOMINAL_ROUTE, None
+    if polish.unconverged:
+        warning = (f"{polish.unconverged} of the nominal chain's {polish.nominal} branches did not converge on the "
+                   "true chain when polished; the spread search filled in")
+    if polish.unconverged or polish.merged or k == 0:
+        route = FILLED_ROUTE
+        problem = ik.problem_at(position, rotation)
+        instance = ik.solver if ik.solver.spreads_starts else get_solver("hybrid")()
+        instance.warm_up(problem)
+        distinct_tol = _validate.as_positive(distinct_tol, "distinct_tol [rad or m]", error=InvalidParameterError)
+        (_, extra), spread_warning, _ = _spread_search(instance, problem, SPREAD_STARTS if starts is None else int(starts),
+                                                       _seeding.root_entropy(seed), distinct_tol, None)
+        new = [r for r in extra if all(branch_distance(robot, r.q, p.q) > distinct_tol for p in kept)]
+        for r in new:
+            r.params["route"] = FILLED_ROUTE
+        kept = kept + new
+        if spread_warning:
+            warning = spread_warning if warning is None else f"{warning}; {spread_warning}"
+        if new and x0 is not None:
+            ref = ik.start(x0)
+            kept = [kept[i] for i in _order(robot, np.array([r.q for r in kept]), ref, np.ones(robot.dof))]
+        if not kept:  # nothing reached: the solver's own (failed) answer
+            failed = ik.solver.solve_seeded(problem, int(_seeding.kernel_seeds(_seeding.root_entropy(seed), 1)[0]))
+            return Solutions([failed], None, [0], warning=warning, robot=robot, route=route,
+                             unconverged=polish.unconverged)
+    if max_solutions is not None and len(kept) > max_solutions:
+        more = f"max_solutions={max_solutions} reached: {len(kept) - max_solutions} more branches not listed"
+        warning = more if warning is None else f"{warning}; {more}"
+        kept = kept[:max_solutions]
+    return Solutions(kept, None, range(len(kept)), False, warning, robot, route=route,
+                     unconverged=polish.unconverged)
 
 
 def _searched(instance, problem, ref, weights, seed, max_solutions, distinct_tol, spread, attempts, patience, starts,

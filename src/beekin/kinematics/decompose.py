@@ -122,17 +122,18 @@ def _cross_norm(a, b):
     return c, math.sqrt(float(c @ c))
 
 
-def _parallel(a: np.ndarray, b: np.ndarray) -> bool:
-    return _cross_norm(a, b)[1] < ANGLE_TOL
+def _parallel(a: np.ndarray, b: np.ndarray, sine_tol: float = ANGLE_TOL) -> bool:
+    return _cross_norm(a, b)[1] < sine_tol
 
 
-def _meet(pa, ha, pb, hb, scale: float):
-    """The point where lines (pa, ha) and (pb, hb) meet, or None (parallel lines never do here)."""
+def _meet(pa, ha, pb, hb, length_limit: float, sine_tol: float = ANGLE_TOL):
+    """The point where lines (pa, ha) and (pb, hb) meet (closer than length_limit [m]), or None
+    (lines closer to parallel than sine_tol never do here)."""
     c, s = _cross_norm(ha, hb)
-    if s < ANGLE_TOL:
+    if s < sine_tol:
         return None
     d = pb - pa
-    if abs(float(d @ c)) / s > LENGTH_TOL * scale:
+    if abs(float(d @ c)) / s > length_limit:
         return None
     # closest points: pa + ta ha, pb + tb hb:  [[aa, -ab], [ab, -bb]] (ta, tb) = (d.ha, d.hb)
     aa, ab, bb = float(ha @ ha), float(ha @ hb), float(hb @ hb)
@@ -218,7 +219,7 @@ def _classify_search(name: str, H: np.ndarray, O: np.ndarray, tool: np.ndarray) 
     """FAMILY_TWO_INTERSECTING_SEARCH when axes 5 and 6 meet (and axes 4, 5 are not parallel)."""
     H = H / np.linalg.norm(H, axis=1, keepdims=True)
     scale = max(1.0, float(np.abs(np.vstack([O, tool[:3, 3][None]])).max()))
-    c56 = _meet(O[4], H[4], O[5], H[5], scale)
+    c56 = _meet(O[4], H[4], O[5], H[5], LENGTH_TOL * scale)
     if c56 is None or _parallel(H[3], H[4]):
         raise RobotModelError(f"robot {name!r}: axes 5 and 6 do not meet")
     P = np.zeros((7, 3))
@@ -228,25 +229,39 @@ def _classify_search(name: str, H: np.ndarray, O: np.ndarray, tool: np.ndarray) 
                          np.ascontiguousarray(tool[:3, :3]))
 
 
-def _classify(name: str, H: np.ndarray, O: np.ndarray, tool: np.ndarray) -> Decomposition:
+def _classify(name: str, H: np.ndarray, O: np.ndarray, tool: np.ndarray, near: tuple | None = None) -> Decomposition:
     """The family of the 6R chain with axes H (6, 3), points O (6, 3) [m] and tool pose at q = 0
-    tool (4, 4), or RobotModelError naming what it lacks."""
+    tool (4, 4), or RobotModelError naming what it lacks. near: None (exact, to ANGLE_TOL and
+    LENGTH_TOL), or (sine_tol [-], length_limit [m]): axes whose directions' cross product is
+    shorter than sine_tol count as parallel, lines closer than length_limit as meeting, and the
+    geometry returned is that of the nominal chain made exactly so (see near_decompose)."""
     H = H / np.linalg.norm(H, axis=1, keepdims=True)
-    scale = max(1.0, float(np.abs(np.vstack([O, tool[:3, 3][None]])).max()))
+    if near is None:
+        scale = max(1.0, float(np.abs(np.vstack([O, tool[:3, 3][None]])).max()))
+        sine_tol, limit = ANGLE_TOL, LENGTH_TOL * scale
+    else:
+        sine_tol, limit = near
+
+    def parallel(a, b):
+        return _parallel(a, b, sine_tol)
+
+    def meet(pa, ha, pb, hb):
+        return _meet(pa, ha, pb, hb, limit, sine_tol)
+
     signs = np.ones(6)
     P = np.zeros((7, 3))
-    w = _meet(O[3], H[3], O[4], H[4], scale)
-    w56 = _meet(O[4], H[4], O[5], H[5], scale)
-    spherical = w is not None and w56 is not None and float(np.linalg.norm(w - w56)) < LENGTH_TOL * scale
+    w = meet(O[3], H[3], O[4], H[4])
+    w56 = meet(O[4], H[4], O[5], H[5])
+    spherical = w is not None and w56 is not None and float(np.linalg.norm(w - w56)) < limit
     if spherical:
         w = 0.5 * (w + w56)
-        if _parallel(H[1], H[2]) and not _parallel(H[0], H[1]):
+        if parallel(H[1], H[2]) and not parallel(H[0], H[1]):
             H = H.copy()
             H[2], signs[2] = _aligned(H[2], H[1])
             P[0], P[1], P[2], P[3], P[6] = O[0], O[1] - O[0], O[2] - O[1], w - O[2], tool[:3, 3] - w
             family = FAMILY_SPHERICAL_TWO_PARALLEL
         else:
-            c12 = _meet(O[0], H[0], O[1], H[1], scale)
+            c12 = meet(O[0], H[0], O[1], H[1])
             if c12 is None:
                 P[0], P[1], P[2], P[3], P[6] = O[0], O[1] - O[0], O[2] - O[1], w - O[2], tool[:3, 3] - w
                 family = FAMILY_SPHERICAL
@@ -254,14 +269,14 @@ def _classify(name: str, H: np.ndarray, O: np.ndarray, tool: np.ndarray) -> Deco
                 P[0], P[2], P[3], P[6] = c12, O[2] - c12, w - O[2], tool[:3, 3] - w
                 family = FAMILY_SPHERICAL_TWO_INTERSECTING
     else:
-        three = _parallel(H[1], H[2]) and _parallel(H[1], H[3])
-        c56 = _meet(O[4], H[4], O[5], H[5], scale)
+        three = parallel(H[1], H[2]) and parallel(H[1], H[3])
+        c56 = meet(O[4], H[4], O[5], H[5])
         if not three:
             raise RobotModelError(
                 f"robot {name!r} has no known closed-form decomposition: no three consecutive axes meet in one point "
                 "(no spherical wrist, at either end), no three consecutive middle axes are parallel, and neither "
                 "end has two intersecting axes; use solver 'hybrid'")
-        if _parallel(H[0], H[1]) or _parallel(H[4], H[1]):
+        if parallel(H[0], H[1]) or parallel(H[4], H[1]):
             raise RobotModelError(
                 f"robot {name!r} has axes 2, 3, 4 parallel, but axis 1 or 5 is parallel to them too: no closed "
                 "form (the arm is degenerate); use solver 'hybrid'")
@@ -277,6 +292,98 @@ def _classify(name: str, H: np.ndarray, O: np.ndarray, tool: np.ndarray) -> Deco
             family = FAMILY_THREE_PARALLEL
     return Decomposition(family, FAMILY_NAMES[family], np.ascontiguousarray(H), np.ascontiguousarray(P), signs,
                          np.ascontiguousarray(tool[:3, :3]))
+
+
+NEAR_LENGTH_TOL = 5e-3  # [m] default: lines closer than this are made to meet in the nominal chain
+NEAR_ANGLE_TOL = math.radians(1.0)  # [rad] default: axes closer to parallel than this are made parallel
+
+
+@dataclass(frozen=True, eq=False)
+class NearDecomposition:
+    """The nominal chain of a near-decomposable 6R arm (near_decompose): `nominal` is the
+    Decomposition of the chain made exactly decomposable, its pre (6, 4, 4) and tip (4, 4) [m] the
+    nominal chain packed (read from the tool back when nominal.reversed, as the closed form solves
+    it); length_tol [m] and angle_tol [rad] are the tolerances it was found within."""
+
+    nominal: Decomposition
+    length_tol: float
+    angle_tol: float
+
+
+def nominal_packed(H: np.ndarray, P: np.ndarray, rt0: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The packed chain pre (6, 4, 4), tip (4, 4) [m] of the product-of-exponentials chain with
+    axes H (6, 3), offsets P (7, 3) [m] and tool rotation at zero rt0 (3, 3) (a Decomposition's):
+    joint i turns about H[i] through P[0] + ... + P[i]; the tool sits at the sum of P."""
+    points = np.cumsum(P, axis=0)
+    frames = np.zeros((6, 4, 4))
+    for i in range(6):
+        z = H[i] / np.linalg.norm(H[i])
+        a = np.array([1.0, 0.0, 0.0]) if abs(z[0]) < 0.9 else np.array([0.0, 1.0, 0.0])
+        x = a - (a @ z) * z
+        x /= np.linalg.norm(x)
+        frames[i, :3, 0], frames[i, :3, 1], frames[i, :3, 2] = x, np.cross(z, x), z
+        frames[i, :3, 3] = points[i]
+        frames[i, 3, 3] = 1.0
+    tool = np.eye(4)
+    tool[:3, :3] = rt0
+    tool[:3, 3] = points[6]
+    return packed_from_frames(frames, tool)
+
+
+_NEAR: "weakref.WeakKeyDictionary[Robot, dict]" = weakref.WeakKeyDictionary()
+
+
+def near_decompose(robot: Robot, length_tol: float = NEAR_LENGTH_TOL, angle_tol: float = NEAR_ANGLE_TOL
+                   ) -> NearDecomposition:
+    """The nominal chain of `robot`: the chain a closed-form family decomposes that lies within
+    length_tol [m] and angle_tol [rad] of it, as a factory calibration leaves a textbook arm.
+
+    Read like decompose (each joint's axis line at q = 0, from the base, else from the tool back),
+    with the tests loosened: axes within angle_tol of parallel count as parallel, lines closer than
+    length_tol as meeting. The nominal chain then makes them so and keeps everything else: a
+    parallel axis takes the direction of the first axis of its group (through its own point), two
+    meeting lines are moved to meet at the midpoint of their closest points, three wrist axes at
+    the mean of their two meeting points; the tool pose at q = 0 is unchanged. (The 1-D search
+    family is not a nominal family: its solutions are not exact.) RobotModelError when no family
+    fits within the tolerances, as decompose words it.
+    """
+    if not (length_tol >= 0.0 and angle_tol >= 0.0 and math.isfinite(length_tol) and math.isfinite(angle_tol)):
+        raise ValueError(f"length_tol and angle_tol must be finite and >= 0; got {length_tol!r}, {angle_tol!r}")
+    per_robot = _NEAR.get(robot)
+    if per_robot is None:
+        per_robot = _NEAR[robot] = {}
+    key = (float(length_tol), float(angle_tol))
+    found = per_robot.get(key)
+    if found is None:
+        try:
+            found = _near_decompose(robot, *key)
+        except RobotModelError as exc:
+            found = str(exc)
+        per_robot[key] = found
+    if isinstance(found, str):
+        raise RobotModelError(found)
+    return found
+
+
+def _near_decompose(robot: Robot, length_tol: float, angle_tol: float) -> NearDecomposition:
+    if robot.coupling is not None or robot.dof != 6 or np.any(np.asarray(robot.joint_types) != REVOLUTE):
+        _decompose(robot)  # (raises the message that says why)
+    frames, tool = joint_frames(robot)
+    near = (math.sin(min(angle_tol, 0.5 * math.pi)), length_tol)
+    try:
+        d = _classify(robot.name, frames[:, :3, 2], frames[:, :3, 3], tool, near)
+        name, backwards = f"{d.name}, nominal", False
+    except RobotModelError as exc:
+        g, _, _ = reversed_chain(frames, tool)
+        try:
+            d = _classify(robot.name, g[:, :3, 2], g[:, :3, 3], invert_pose(tool), near)
+        except RobotModelError:
+            raise RobotModelError(f"{exc} (none within {length_tol * 1e3:g} mm and {math.degrees(angle_tol):g} "
+                                  "degrees either)") from None
+        name, backwards = f"{d.name}, read from the tool back, nominal", True
+    pre, tip = nominal_packed(d.H, d.P, d.rt0)
+    return NearDecomposition(replace(d, name=name, reversed=backwards, pre=pre, tip=tip),
+                             length_tol, angle_tol)
 
 
 _TURNS: "weakref.WeakKeyDictionary[Robot, np.ndarray]" = weakref.WeakKeyDictionary()

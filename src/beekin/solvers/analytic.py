@@ -26,12 +26,14 @@ from .._kernels.record import ENDED_BUDGET
 from .._validate import MAX_POSITION
 from .._seeding import check_seed
 from ..exceptions import InvalidInputError
-from ..kinematics.decompose import decompose, invert_pose, turn_copies, turn_joints
+from ..kinematics.decompose import NEAR_ANGLE_TOL, NEAR_LENGTH_TOL, decompose, invert_pose, turn_copies, turn_joints
 from ..problem import robot_data
 from ..result import IKResult, Status
 from ..robot.library import load_robot
 from .base import Solver, register
-from .parameters import SolverParams
+from .nominal import ROUTE as NOMINAL_ROUTE
+from .nominal import nominal_chain, nominal_geometry, polished_solutions, solve_rows
+from .parameters import SolverParams, param
 
 _REACHED = "target reached within the tolerance"
 _CONVERGED, _MISSED = Status.CONVERGED, Status.MAX_ITERATIONS
@@ -181,12 +183,12 @@ class _Late:
         call = d.get("_call")
         if call is None:
             raise AttributeError(self.name)
-        per, robot_name, tol, rot_tol, joint_names = call
+        per, robot_name, tol, rot_tol, joint_names, params = call
         pe, re = d["position_error"], d["orientation_error"]
         message = (_REACHED if d["success"] else "closed-form branch misses the tolerance: "
                    f"position error {pe:.3g} m, orientation error {re:.3g} rad")
         d.update(time_s=per, robot=robot_name, tol=tol, rot_tol=rot_tol, message=message, joint_names=joint_names,
-                 params=dict(_DEFAULT_PARAMS), history=np.array([d["fun"]]))
+                 params=dict(params), history=np.array([d["fun"]]))
         return d[self.name]
 
 
@@ -211,11 +213,12 @@ del _field
 
 
 def results_of_rows(rows: np.ndarray, k: int, elapsed: float, robot_name: str, tol: float,
-                    rot_tol: float, joint_names: tuple = ()) -> list[IKResult]:
+                    rot_tol: float, joint_names: tuple = (), params: dict | None = None) -> list[IKResult]:
     """IKResults of solve_all from the first k >= 1 of the entry kernel's rows (ROWS_SHAPE) (mode 1):
     one per branch, the elapsed time [s] shared out; nothing re-solved or re-checked (rows is kept:
-    each q is a view of its row, and the caller hands over rows no one else writes)."""
-    call = (elapsed / k, robot_name, tol, rot_tol, joint_names)
+    each q is a view of its row, and the caller hands over rows no one else writes). params: what
+    each result's params lists (default the analytic solver's defaults)."""
+    call = (elapsed / k, robot_name, tol, rot_tol, joint_names, _DEFAULT_PARAMS if params is None else params)
     new = object.__new__
     out = []
     append = out.append
@@ -236,10 +239,28 @@ def results_of_rows(rows: np.ndarray, k: int, elapsed: float, robot_name: str, t
 
 @dataclass(frozen=True)
 class AnalyticParams(SolverParams):
-    """The analytic solver has no hyper-parameters."""
+    """The analytic solver's tolerances for a near-decomposable arm (beekin.solvers.nominal): an arm
+    without an exact decomposition that is within near_length_tol and near_angle_tol of one is
+    solved through its nominal chain, each branch polished on the true chain (both 0: refused)."""
+
+    near_length_tol: float = param(NEAR_LENGTH_TOL, low=0.0, high=0.1,
+                                   doc="lines closer than this [m] are made to meet in the nominal chain")
+    near_angle_tol: float = param(NEAR_ANGLE_TOL, low=0.0, high=0.2,
+                                  doc="axes closer to parallel than this [rad] are made parallel in the nominal chain")
 
 
 _DEFAULT_PARAMS = AnalyticParams().to_dict()  # what every analytic result lists (the fast paths' too)
+NOMINAL_PARAMS = {**_DEFAULT_PARAMS, "route": NOMINAL_ROUTE}  # ... and one of a near-decomposable arm
+
+
+@dataclass(frozen=True, eq=False)
+class _NominalPrepared:
+    """What Analytic.prepare keeps of a full-pose template on a near-decomposable arm: the problem,
+    its nominal geometry (beekin.solvers.nominal.NominalGeometry) and _result_base."""
+
+    problem: object
+    geometry: object
+    base: dict
 
 
 @register
@@ -252,7 +273,19 @@ class Analytic(Solver):
     Params = AnalyticParams
     lists_branches = True
 
+    def near_chain(self, robot):
+        """The nominal chain of a near-decomposable robot within this solver's tolerances
+        (beekin.solvers.nominal.nominal_chain), or None (an exact decomposition, or none near)."""
+        p = self.params
+        return nominal_chain(robot, p.near_length_tol, p.near_angle_tol)
+
     def _compile(self, problem):
+        near = self.near_chain(problem.robot)
+        if near is not None:
+            if problem.orientation is not None:
+                polished_solutions(problem.robot, np.eye(4), near)
+                solve_rows(nominal_geometry(problem, near), problem.position, np.eye(3), _EMPTY, 0)
+            return
         try:
             decompose(problem.robot)
         except Exception:
@@ -268,13 +301,19 @@ class Analytic(Solver):
         """For a full pose without collision checks on an arm the one-call kernels take: (problem,
         its flat geometry vector, _result_base); otherwise the problem itself (the general route)."""
         self.warm_up(problem)
-        if problem.orientation is None or problem.record.collision is not None or not has_flat_closed_form(
-                problem.robot):
+        if problem.orientation is None or problem.record.collision is not None:
+            return problem
+        near = self.near_chain(problem.robot)
+        if near is not None:  # a near-decomposable arm: its nominal closed form, polished
+            return _NominalPrepared(problem, nominal_geometry(problem, near), self._result_base(problem))
+        if not has_flat_closed_form(problem.robot):
             return problem
         return (problem, closed_form_geometry(problem), self._result_base(problem))
 
     def solve_target(self, prepared, position, rotation, x0, seed):
         check_seed(seed)  # (the closed form's answer does not depend on it)
+        if type(prepared) is _NominalPrepared:
+            return self._solve_nominal(prepared, position, rotation, x0, seed)
         if type(prepared) is not tuple:
             return super().solve_target(prepared, position, rotation, x0, seed)
         problem, geom, base = prepared
@@ -290,6 +329,34 @@ class Analytic(Solver):
         if pe <= problem.tol and re <= problem.rot_tol:
             return self._converged(base, q, f, pe, re, k, 1, history, elapsed)
         return self.make_result(problem, q, f, k, 1, history, ENDED_BUDGET, elapsed, (q, pe, re), base)
+
+    def _solve_nominal(self, prepared, position, rotation, x0, seed):
+        """solve_target on a near-decomposable arm: the polished branch nearest x0 (or the middle)."""
+        problem, base = prepared.problem, prepared.base
+        start = perf_counter()
+        rows, k, _ = solve_rows(prepared.geometry, position, rotation, _EMPTY if x0 is None else x0, 0)
+        elapsed = perf_counter() - start
+        if k <= 0:  # none within reach, convergence and the limits: the general route reports it
+            result = super().solve_target(problem, position, rotation, x0, seed)
+        else:
+            row = rows[0]
+            pe, re, f = row[COL_POS:COL_FUN + 1].tolist()
+            q, history = row[:N], row[COL_FUN:COL_FUN + 1]
+            if pe <= problem.tol and re <= problem.rot_tol:
+                result = self._converged(base, q, f, pe, re, k, 1, history, elapsed)
+            else:
+                result = self.make_result(problem, q, f, k, 1, history, ENDED_BUDGET, elapsed, (q, pe, re), base)
+        result.params["route"] = NOMINAL_ROUTE  # (a dict of its own)
+        return result
+
+    def nominal_rows(self, prepared, position, rotation, x0):
+        if type(prepared) is not _NominalPrepared:
+            return None
+        ref = _EMPTY if x0 is None else np.concatenate([x0, np.ones(6)])  # (reference, weights)
+        start = perf_counter()
+        rows, k, stats = solve_rows(prepared.geometry, position, rotation, ref, 1)
+        elapsed = perf_counter() - start
+        return rows, k, elapsed, stats
 
     def branch_rows(self, prepared, position, rotation, x0):
         if type(prepared) is not tuple:
@@ -310,7 +377,11 @@ class Analytic(Solver):
         return T
 
     def branch_solutions(self, problem) -> np.ndarray:
-        """Every closed-form branch (k, 6) [rad] of `problem`'s pose within the limits, FK-checked."""
+        """Every closed-form branch (k, 6) [rad] of `problem`'s pose within the limits, FK-checked
+        (on a near-decomposable arm: its nominal closed form's branches, polished on the true chain)."""
+        near = self.near_chain(problem.robot)
+        if near is not None:
+            return polished_solutions(problem.robot, self.flange_pose(problem), near)[0]
         return branch_solutions(problem.robot, self.flange_pose(problem))
 
     def branch_results(self, problem, qs: np.ndarray, elapsed: float) -> list[IKResult]:
@@ -348,7 +419,10 @@ class Analytic(Solver):
 
     def lists_every_branch(self, problem) -> bool:
         """False for the 1-D search family (a tangential root on a boundary can be missed): its
-        solve_all result is then not marked complete."""
+        solve_all result is then not marked complete; nor is a near-decomposable arm's (its
+        nominal closed form polished)."""
+        if self.near_chain(problem.robot) is not None:
+            return False
         return decompose(problem.robot).family != FAMILY_TWO_INTERSECTING_SEARCH
 
     def all_solutions(self, problem) -> list[np.ndarray]:
@@ -357,7 +431,8 @@ class Analytic(Solver):
 
     def search(self, problem, seed, x0):
         self.flange_pose(problem)  # refuses a position-only problem
-        if problem.record.collision is not None or not has_flat_closed_form(problem.robot):
+        if (problem.record.collision is not None or self.near_chain(problem.robot) is not None
+                or not has_flat_closed_form(problem.robot)):
             return self._search_branches(problem, x0)
         geom = closed_form_geometry(problem)
         ref = _EMPTY if x0 is None else np.ascontiguousarray(x0, dtype=np.float64)
@@ -397,7 +472,7 @@ class Analytic(Solver):
         take; the per-target route refuses a position-only target with the message, picks the branch
         nearest x0, and with collision checks the collision-free branch of each target."""
         return (problem.orientation is not None and x0 is None and problem.record.collision is None
-                and has_flat_closed_form(problem.robot))
+                and self.near_chain(problem.robot) is None and has_flat_closed_form(problem.robot))
 
     def batch_search(self, problem, positions, rotations, seeds, x0=None):
         """Every target in one compiled prange call: the branch nearest the middle of the limits (as
@@ -415,7 +490,7 @@ class Analytic(Solver):
         return rows[:, :6].copy(), pe, re, success, counts
 
     def batches_branches(self, problem):
-        return has_flat_closed_form(problem.robot)
+        return self.near_chain(problem.robot) is None and has_flat_closed_form(problem.robot)
 
     def all_batch(self, problem, positions, rotations):
         """Every branch of every target in one compiled prange call (branch order, each nearest the

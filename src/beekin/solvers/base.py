@@ -140,6 +140,13 @@ class Solver:
         then takes its general route)."""
         return None
 
+    def nominal_rows(self, prepared, position: np.ndarray, rotation: np.ndarray, x0):
+        """On a near-decomposable arm (beekin.solvers.nominal), every branch of one full pose from
+        its nominal closed form, polished on the true chain, in one compiled call: (rows, k, elapsed
+        [s], stats) as _kernels.nominal.nominal_pose writes them (ordered by distance to x0 when
+        given), or None where this solver does not take that route (solve_all then goes on)."""
+        return None
+
     def batches_branches(self, problem: IKProblem) -> bool:
         """Whether all_batch lists every branch of many full poses like `problem`'s in one call."""
         return False

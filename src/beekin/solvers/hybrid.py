@@ -21,6 +21,7 @@ from .._kernels.multistart import descend_all, spread_branches
 from .._kernels.record import ENDED_BUDGET, ENDED_TIME
 from .._seeding import seed_words
 from .base import Solver, register
+from .nominal import nominal_chain, nominal_geometry, solve_rows
 from .parameters import SolverParams, limit_of, param
 
 
@@ -164,6 +165,21 @@ class Hybrid(Solver):
             checked = (settled, pe, ae)
         return self.make_result(problem, None, fun, nfev, nit, history,
                             ENDED_TIME if (timed_out and not success) else ENDED_BUDGET, elapsed, checked, base)
+
+    def nominal_rows(self, prepared, position, rotation, x0):
+        """solve_all's route on a near-decomposable arm (beekin.solvers.nominal: within the default
+        tolerances of a closed-form family, without an exact decomposition) where the spread search
+        would run (no collision checks or secondary goals): its nominal closed form, polished."""
+        problem = prepared.problem
+        if problem.record.collision is not None or problem.record.secondary is not None:
+            return None
+        near = nominal_chain(problem.robot)
+        if near is None:
+            return None
+        ref = _NO_START if x0 is None else np.concatenate([x0, np.ones(problem.robot.dof)])  # (reference, weights)
+        start = time.perf_counter()
+        rows, k, stats = solve_rows(nominal_geometry(problem, near), position, rotation, ref, 1)
+        return rows, k, time.perf_counter() - start, stats
 
     def search(self, problem, seed, x0):
         start = np.empty(0) if x0 is None else np.ascontiguousarray(x0, dtype=np.float64)

@@ -1,0 +1,213 @@
+"""The closed form of a near-decomposable 6R arm, compiled: every branch of its nominal chain (the
+chain made exactly decomposable, beekin.kinematics.decompose.near_decompose) solved in closed form,
+each polished on the true chain by damped Newton steps (Levenberg-Marquardt on the 6x6 geometric
+Jacobian), repeats dropped, every answer FK-checked on the true chain; then picked or ordered,
+settled and checked at the tool point as the exact closed form's entry call does
+(analytic_batch.solve_pose), into the same rows.
+
+Two flat geometry vectors (analytic_batch.pack_geometry) travel with each call: `nominal`, the
+nominal chain (its family, H, P, signs, rt0, its packed chain, its joint limits widened by
+LIMIT_SLACK so that a branch just inside a true limit is not lost to the nominal one, no tool
+point), and `true`, the robot's own chain, limits, tool point and weights (its family slot unused).
+For a nominal chain read from the tool back (`reverse`), the nominal pose is the inverse flange
+pose and its joints are the true ones in reverse order.
+"""
+
+from __future__ import annotations
+
+import numba as nb
+import numpy as np
+
+from .analytic import MAX_BRANCHES, POSE_COLUMNS, _into_limits
+from .analytic_batch import (_CHECK_TOL, _FAMILY, _MAX_POSITION, _TOOL, _W_SOLS, _W_T, BAD_TARGET, N, WORK_SIZE,
+                             _flange_into, _rows_into, _unpack, family_branches)
+from .fk import fk_pose_scalars
+from .jacobian import fk_jacobian_into
+from .lm import damped_solve
+from .newton import pose_error_into
+from .rotation import rotation_defect
+
+LIMIT_SLACK = 0.2  # [rad] the nominal chain's limits are the true ones widened by this
+NOMINAL_CHECK_TOL = 1e-9  # [m and -] the nominal closed form's own FK check (on the nominal chain)
+POLISH_EVALUATIONS = 40  # FK + Jacobian evaluations at most per branch's polish
+POLISH_TOL = 1e-13  # [m and -] a polish stops once the entry-wise pose residual is below this
+DISTINCT = 1e-7  # [rad] polished branches closer than this (max-norm) are one
+
+# stats (STATS,) int64 written by nominal_pose
+STAT_NOMINAL, STAT_KEPT, STAT_UNCONVERGED, STAT_MERGED, STAT_OUTSIDE = 0, 1, 2, 3, 4
+STATS = 5
+
+_REVOLUTE = np.zeros(N, dtype=np.int8)
+
+
+@nb.njit(cache=True, nogil=True)
+def polish_on_chain(pre, tip, joint_types, q, target, max_evaluations, tol, work):
+    """Levenberg-Marquardt (damped Newton) steps moving q (6,) [rad] in place towards the flange
+    pose target (4, 4) [m] of the chain pre (6, 4, 4), tip (4, 4): dq = J^T (J J^T + mu I)^-1 e on
+    the geometric Jacobian at the flange, e the pose error twist; a step is accepted when it lowers
+    |e|^2 (then mu / 10, down to 1e-15: Gauss-Newton, quadratic convergence near the root), else
+    mu x 10; steps capped at 0.5 rad; no limits (the caller maps the root into them). Stops once the
+    entry-wise pose residual is below tol [m and -], after max_evaluations FK + Jacobian
+    evaluations, or when mu exceeds 1e3 (no descent left: the nominal branch has no true root near
+    it). work (POLISH_SCRATCH,): scratch. Returns the final entry-wise residual."""
+    axes = work[0:36].reshape((6, 6))
+    pose = work[36:52].reshape((4, 4))
+    jac = work[52:88].reshape((6, 6))
+    point = work[88:91]
+    rhs = work[91:97]
+    a = work[97:133].reshape((6, 6))
+    y = work[133:139]
+    q_try = work[139:145]
+    for r in range(3):
+        point[r] = tip[r, 3]
+    fk_jacobian_into(pre, tip, joint_types, point, q, axes, pose, jac)
+    err = _residual(pose, target)
+    pose_error_into(pose, target, rhs)
+    sq = _squared(rhs)
+    mu = 1e-12
+    evaluations = 1
+    while err > tol and evaluations < max_evaluations and mu < 1e3:
+        damped_solve(jac, 6, mu, rhs, a, y)
+        big = 0.0
+        for j in range(6):
+            s = 0.0
+            for r in range(6):
+                s += jac[r, j] * y[r]
+            q_try[j] = s
+            big = max(big, abs(s))
+        cap = 0.5 / big if big > 0.5 else 1.0
+        for j in range(6):
+            q_try[j] = q[j] + cap * q_try[j]
+        fk_jacobian_into(pre, tip, joint_types, point, q_try, axes, pose, jac)
+        evaluations += 1
+        pose_error_into(pose, target, rhs)
+        trial = _squared(rhs)
+        if trial < sq:
+            sq = trial
+            err = _residual(pose, target)
+            for j in range(6):
+                q[j] = q_try[j]
+            mu = max(0.1 * mu, 1e-15)
+        else:  # rejected: back to q (its Jacobian and error), more damping
+            mu *= 10.0
+            fk_jacobian_into(pre, tip, joint_types, point, q, axes, pose, jac)
+            pose_error_into(pose, target, rhs)
+    return err
+
+
+@nb.njit(cache=True, nogil=True, inline="always")
+def _squared(v):
+    s = 0.0
+    for r in range(6):
+        s += v[r] * v[r]
+    return s
+
+
+POLISH_SCRATCH = 145
+
+
+@nb.njit(cache=True, nogil=True, inline="always")
+def _residual(pose, target):
+    """Largest absolute entry-wise difference of the (4, 4) poses' top three rows [m and -]."""
+    e = 0.0
+    for r in range(3):
+        for c in range(4):
+            e = max(e, abs(pose[r, c] - target[r, c]))
+    return e
+
+
+@nb.njit(cache=True, nogil=True)
+def _invert_into(T, out):
+    """out (4, 4) = the inverse of the homogeneous transform T (4, 4)."""
+    for r in range(3):
+        for c in range(3):
+            out[r, c] = T[c, r]
+    for r in range(3):
+        out[r, 3] = -(T[0, r] * T[0, 3] + T[1, r] * T[1, 3] + T[2, r] * T[2, 3])
+        out[3, r] = 0.0
+    out[3, 3] = 1.0
+
+
+@nb.njit(cache=True, nogil=True)
+def polished_branches(nominal, true, reverse, T, out, stats):
+    """Every branch of the flange pose T (4, 4) [m] of a near-decomposable arm: the nominal chain's
+    closed-form branches (geometry vector `nominal`, read from the tool back when reverse), each
+    polished on the true chain (`true`'s pre, tip) by polish_on_chain, mapped into the true limits
+    (the 2 pi representative nearest the middle), repeats (DISTINCT) dropped. out (MAX_BRANCHES,
+    6 + POSE_COLUMNS): each kept branch's angles [rad] then its flange pose by FK on the true chain
+    (as analytic._check_branch writes them); stats (STATS,) int64: nominal branches, kept, not
+    converged by the polish (residual above the true geometry's check tolerance), merged into a
+    kept one, outside the limits once polished. Returns the number kept."""
+    Hn, Pn, sn, rt0, lo_n, hi_n, cont_n, turn_n, centre_n, tool_n, tip_n, pre_n = _unpack(nominal)
+    H, P, s_, r_, lower, upper, cont, turn, centre, tool, tip, pre = _unpack(true)
+    check_tol = true[_CHECK_TOL]
+    target = np.empty((4, 4))
+    if reverse:
+        _invert_into(T, target)
+    else:
+        for r in range(4):
+            for c in range(4):
+                target[r, c] = T[r, c]
+    sols = np.empty((MAX_BRANCHES, N))
+    k_nominal = family_branches(int(nominal[_FAMILY]), Hn, Pn, sn, rt0, target, lo_n, hi_n, pre_n, tip_n, _REVOLUTE,
+                                NOMINAL_CHECK_TOL, sols)
+    for i in range(STATS):
+        stats[i] = 0
+    stats[STAT_NOMINAL] = k_nominal
+    q = np.empty(N)
+    work = np.empty(POLISH_SCRATCH)
+    count = 0
+    for b in range(k_nominal):
+        for j in range(N):
+            q[j] = sols[b, N - 1 - j] if reverse else sols[b, j]
+        err = polish_on_chain(pre, tip, _REVOLUTE, q, T, POLISH_EVALUATIONS, POLISH_TOL, work)
+        if not err <= check_tol:
+            stats[STAT_UNCONVERGED] += 1
+            continue
+        if not _into_limits(q, lower, upper, q):
+            stats[STAT_OUTSIDE] += 1
+            continue
+        repeat = False
+        for k in range(count):
+            d = 0.0
+            for j in range(N):
+                d = max(d, abs(out[k, j] - q[j]))
+            if d < DISTINCT:
+                repeat = True
+                break
+        if repeat:
+            stats[STAT_MERGED] += 1
+            continue
+        pose = fk_pose_scalars(pre, tip, _REVOLUTE, q)
+        for j in range(N):
+            out[count, j] = q[j]
+        for j in range(POSE_COLUMNS):
+            out[count, N + j] = pose[j]
+        count += 1
+    stats[STAT_KEPT] = count
+    return count
+
+
+@nb.njit(cache=True, nogil=True)
+def nominal_pose(nominal, true, reverse, position, rotation, ref, mode, out, stats):
+    """analytic_batch.solve_pose for a near-decomposable arm: every branch of the tool-point target
+    position (3,) [m], rotation (3, 3) (polished_branches), then picked (mode 0) or ordered (mode 1)
+    with ref, settled and FK-checked at the tool point into out (MAX_BRANCHES, ROW_WIDTH), exactly
+    as there. stats (STATS,) int64: as polished_branches. Returns the rows written (0: none within
+    reach, convergence and the limits), or BAD_TARGET for a target the fast path refuses."""
+    defect, det = rotation_defect(rotation)
+    lim = true[_MAX_POSITION]
+    if not (defect <= 1e-13 and det > 0.0):
+        return BAD_TARGET
+    for r in range(3):
+        if not abs(position[r]) <= lim:
+            return BAD_TARGET
+    work = np.empty(WORK_SIZE)
+    order = np.empty(MAX_BRANCHES, dtype=np.int64)
+    T = work[_W_T:_W_T + 16].reshape((4, 4))
+    _flange_into(position, rotation, true[_TOOL:_TOOL + 3], T)
+    sols = work[_W_SOLS:_W_T].reshape((MAX_BRANCHES, N + POSE_COLUMNS))
+    k = polished_branches(nominal, true, reverse, T, sols, stats)
+    if k == 0:
+        return 0
+    return _rows_into(true, position, rotation, ref, mode, out, k, work, order)
