@@ -155,7 +155,8 @@ def _listed(ik, found, max_solutions) -> Solutions:
 def _polished(ik, found, position, rotation, x0, seed, max_solutions, distinct_tol, starts) -> Solutions:
     """The Solutions of Solver.nominal_rows' (rows, k, elapsed [s], stats): every polished branch
     of the nominal closed form; where a nominal branch did not converge on the true chain, two
-    converged onto one root (a degenerate pose), or none was found, the spread search (the IK's
+    converged onto one root, the pose is near a singularity of the nominal chain (where one nominal
+    branch can stand for several true roots), or none was found, the spread search (the IK's
     solver's, else the hybrid's) runs too and adds the branches it finds more than distinct_tol
     from those listed (route and warning say so)."""
     rows, k, elapsed, stats = found
@@ -167,14 +168,14 @@ def _polished(ik, found, position, rotation, x0, seed, max_solutions, distinct_t
     if polish.unconverged:
         warning = (f"{polish.unconverged} of the nominal chain's {polish.nominal} branches did not converge on the "
                    "true chain when polished; the spread search filled in")
-    if polish.unconverged or polish.merged or k == 0:
+    if polish.unconverged or polish.merged or polish.singular or k == 0:
         route = FILLED_ROUTE
         problem = ik.problem_at(position, rotation)
         instance = ik.solver if ik.solver.spreads_starts else get_solver("hybrid")()
         instance.warm_up(problem)
         distinct_tol = _validate.as_positive(distinct_tol, "distinct_tol [rad or m]", error=InvalidParameterError)
         (_, extra), spread_warning, _ = _spread_search(instance, problem, SPREAD_STARTS if starts is None else int(starts),
-                                                       _seeding.root_entropy(seed), distinct_tol, None)
+                                                       _seeding.root_entropy(seed), distinct_tol, None, FILL_FIRST)
         new = [r for r in extra if all(branch_distance(robot, r.q, p.q) > distinct_tol for p in kept)]
         for r in new:
             r.params["route"] = FILLED_ROUTE
@@ -302,6 +303,7 @@ _NO_HISTORY = np.zeros(1)
 MAX_SWEEP_SAMPLES = 20_000  # samples of a free-joint sweep at most (each solves a 6-joint chain; 10^5 took 73 s)
 SPREAD_FIRST = 192  # LM starts the spread search runs at least (see _spread_search)
 SPREAD_STARTS = 2048  # ... and at most (benchmarks/solve_all_coverage.py measures the coverage)
+FILL_FIRST = 4 * SPREAD_FIRST  # ... and where it fills in the nominal closed form's branches (a degenerate pose)
 SPREAD_SUCCESSES = 16  # ... going on while fewer descents than this succeeded (unless none did after 4 x SPREAD_FIRST)
 
 
@@ -359,13 +361,13 @@ def _spread_joints(robot) -> tuple[np.ndarray, np.ndarray]:
     return found
 
 
-def _spread_search(instance, problem, starts: int, root, distinct_tol: float, max_solutions):
+def _spread_search(instance, problem, starts: int, root, distinct_tol: float, max_solutions, first: int = SPREAD_FIRST):
     """Every branch a local search reaches from up to `starts` configurations spread over the limits:
     the Sobol sequence under a random shift drawn from `root` (a Cranley-Patterson rotation: the same
     seed gives the same list). instance.spread_search runs LM descents from them in order in one
     compiled call, joints spanning a turn descended through their limits (_opened_joints), keeping
     each success more than distinct_tol apart by branch (continuous joints and joints spanning more
-    than a turn wrapped) from those kept; it runs at least SPREAD_FIRST starts and stops as
+    than a turn wrapped) from those kept; it runs at least `first` starts and stops as
     _kernels.multistart.spread_branches says (SPREAD_SUCCESSES successes at least), or at `starts`.
     Returns ((ends (k, n), results), warning, starts run): a warning when max_solutions cut the list,
     or when `starts` were run before the stopping rule was met (more may exist)."""
@@ -375,7 +377,7 @@ def _spread_search(instance, problem, starts: int, root, distinct_tol: float, ma
     shift = np.random.default_rng(root).random(n)
     opened, same = _spread_joints(robot)
     start = time.perf_counter()
-    ends, ran, total, late = instance.spread_search(problem, unit, shift, min(starts, SPREAD_FIRST), opened, same,
+    ends, ran, total, late = instance.spread_search(problem, unit, shift, min(starts, first), opened, same,
                                                     float(distinct_tol), SPREAD_SUCCESSES)
     elapsed = time.perf_counter() - start
     warning = None

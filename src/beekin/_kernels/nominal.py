@@ -6,11 +6,12 @@ settled and checked at the tool point as the exact closed form's entry call does
 (analytic_batch.solve_pose), into the same rows.
 
 Two flat geometry vectors (analytic_batch.pack_geometry) travel with each call: `nominal`, the
-nominal chain (its family, H, P, signs, rt0, its packed chain, its joint limits widened by
-LIMIT_SLACK so that a branch just inside a true limit is not lost to the nominal one, no tool
-point), and `true`, the robot's own chain, limits, tool point and weights (its family slot unused).
+nominal chain (its family, H, P, signs, rt0, its packed chain, limits of NOMINAL_LIMIT: none in
+effect, no tool point), and `true`, the robot's own chain, limits, tool point and weights (its family slot unused).
 For a nominal chain read from the tool back (`reverse`), the nominal pose is the inverse flange
-pose and its joints are the true ones in reverse order.
+pose and its joints are the true ones in reverse order. The nominal vector's objective-weight
+slots (unused by a chain without a tool point or goals) carry the thresholds of _near_singular:
+the posture weight's the sine [-], the limit margin's the length [m].
 """
 
 from __future__ import annotations
@@ -18,24 +19,29 @@ from __future__ import annotations
 import numba as nb
 import numpy as np
 
-from .analytic import MAX_BRANCHES, POSE_COLUMNS, _into_limits
-from .analytic_batch import (_CHECK_TOL, _FAMILY, _MAX_POSITION, _TOOL, _W_SOLS, _W_T, BAD_TARGET, N, WORK_SIZE,
+from .analytic import (FAMILY_SPHERICAL_TWO_INTERSECTING, FAMILY_SPHERICAL_TWO_PARALLEL,
+                       FAMILY_THREE_PARALLEL_TWO_INTERSECTING, MAX_BRANCHES, POSE_COLUMNS, _into_limits)
+from .analytic_geo import FAMILY_SPHERICAL
+from .analytic_batch import (_CHECK_TOL, _FAMILY, _MAX_POSITION, _TOOL, _W_MARGIN, _W_POSTURE, _W_SOLS, _W_T, BAD_TARGET, N, WORK_SIZE,
                              _flange_into, _rows_into, _unpack, family_branches)
 from .fk import fk_pose_scalars
 from .jacobian import fk_jacobian_into
 from .lm import damped_solve
 from .newton import pose_error_into
 from .rotation import rotation_defect
+from .subproblems import cross, norm, rotate, sp4
 
-LIMIT_SLACK = 0.2  # [rad] the nominal chain's limits are the true ones widened by this
-NOMINAL_CHECK_TOL = 1e-9  # [m and -] the nominal closed form's own FK check (on the nominal chain)
+NOMINAL_LIMIT = 2.0 * np.pi  # [rad] the nominal chain's limits, every joint: none in effect (its branches come in
+# [-pi, pi]; a branch outside the true limits may polish into them, and is wanted for _near_singular)
+NOMINAL_CHECK_TOL = 1e-3  # [m and -] the nominal closed form's own FK check (on the nominal chain): loose, a
+# branch is only a start of the polish (near a singularity of the nominal chain its subproblems lose accuracy)
 POLISH_EVALUATIONS = 40  # FK + Jacobian evaluations at most per branch's polish
 POLISH_TOL = 1e-13  # [m and -] a polish stops once the entry-wise pose residual is below this
 DISTINCT = 1e-7  # [rad] polished branches closer than this (max-norm) are one
 
 # stats (STATS,) int64 written by nominal_pose
-STAT_NOMINAL, STAT_KEPT, STAT_UNCONVERGED, STAT_MERGED, STAT_OUTSIDE = 0, 1, 2, 3, 4
-STATS = 5
+STAT_NOMINAL, STAT_KEPT, STAT_UNCONVERGED, STAT_MERGED, STAT_OUTSIDE, STAT_SINGULAR = 0, 1, 2, 3, 4, 5
+STATS = 6
 
 _REVOLUTE = np.zeros(N, dtype=np.int8)
 
@@ -128,6 +134,60 @@ def _invert_into(T, out):
     out[3, 3] = 1.0
 
 
+@nb.njit(cache=True, nogil=True, inline="always")
+def _spherical(family):
+    return (family == FAMILY_SPHERICAL_TWO_PARALLEL or family == FAMILY_SPHERICAL_TWO_INTERSECTING
+            or family == FAMILY_SPHERICAL)
+
+
+@nb.njit(cache=True, nogil=True)
+def _near_singular(family, H, P, rt0, target, sols, k, sine, length):
+    """Whether the nominal chain's pose target (4, 4) [m] is within `sine` [-] of a wrist
+    singularity on one of its k branches sols (k, 6) [rad] (axis 6 parallel to axis 4 of a
+    spherical wrist, or to the parallel axes 2-4; this depends on q5 alone), or for a spherical
+    wrist within `length` [m] of the shoulder singularity (the wrist centre on axis 1). There the
+    nominal chain's solutions form a continuum (or two roots meet), which the true chain's
+    isolated roots lie near but anywhere along: one polished root per nominal branch may miss some."""
+    a = 3 if _spherical(family) else 1  # the axis that axis 6 aligns with at the wrist singularity
+    ha = (H[a, 0], H[a, 1], H[a, 2])
+    h1 = (H[0, 0], H[0, 1], H[0, 2])
+    h5 = (H[4, 0], H[4, 1], H[4, 2])
+    h6 = (H[5, 0], H[5, 1], H[5, 2])
+    for b in range(k):
+        if norm(cross(ha, rotate(h5, sols[b, 4], h6))) < sine:
+            return True
+    # R_06 = R_0T rt0^T: the wrist centre (the flange position less R_06 p6t, relative to axis 1's point), R_06 h6
+    w = np.empty(3)
+    v6 = np.empty(3)
+    for r in range(3):
+        v = 0.0
+        u = 0.0
+        for c in range(3):
+            m = 0.0
+            for j in range(3):
+                m += target[r, j] * rt0[c, j]
+            v += m * P[6, c]
+            u += m * H[5, c]
+        w[r] = target[r, 3] - v - P[0, r]
+        v6[r] = u
+    if _spherical(family):
+        return norm(cross(h1, (w[0], w[1], w[2]))) < length
+    v6t = (v6[0], v6[1], v6[2])
+    if family == FAMILY_THREE_PARALLEL_TWO_INTERSECTING:  # the q1 of the kernel's first step (SP4), where the
+        d = 0.0                                              # nominal may have no q5 at all (a tangent SP4)
+        for i in range(1, 5):
+            d += ha[0] * P[i, 0] + ha[1] * P[i, 1] + ha[2] * P[i, 2]
+        n1, a1, b1 = sp4(ha, (w[0], w[1], w[2]), (-h1[0], -h1[1], -h1[2]), d)
+        for i1 in range(n1):
+            if norm(cross(ha, rotate(h1, -(a1 if i1 == 0 else b1), v6t))) < sine:
+                return True
+        return False
+    # (subproblem 6 gives q1 with q5): some turn of axis 1 aligns axis 6 with the parallel axes
+    c1 = abs(ha[0] * h1[0] + ha[1] * h1[1] + ha[2] * h1[2])
+    c6 = abs(v6t[0] * h1[0] + v6t[1] * h1[1] + v6t[2] * h1[2])
+    return abs(c1 - c6) < sine
+
+
 @nb.njit(cache=True, nogil=True)
 def polished_branches(nominal, true, reverse, T, out, stats):
     """Every branch of the flange pose T (4, 4) [m] of a near-decomposable arm: the nominal chain's
@@ -137,7 +197,8 @@ def polished_branches(nominal, true, reverse, T, out, stats):
     6 + POSE_COLUMNS): each kept branch's angles [rad] then its flange pose by FK on the true chain
     (as analytic._check_branch writes them); stats (STATS,) int64: nominal branches, kept, not
     converged by the polish (residual above the true geometry's check tolerance), merged into a
-    kept one, outside the limits once polished. Returns the number kept."""
+    kept one, outside the limits once polished, and 1 when the pose is near a singularity of the
+    nominal chain (_near_singular), else 0. Returns the number kept."""
     Hn, Pn, sn, rt0, lo_n, hi_n, cont_n, turn_n, centre_n, tool_n, tip_n, pre_n = _unpack(nominal)
     H, P, s_, r_, lower, upper, cont, turn, centre, tool, tip, pre = _unpack(true)
     check_tol = true[_CHECK_TOL]
@@ -154,6 +215,9 @@ def polished_branches(nominal, true, reverse, T, out, stats):
     for i in range(STATS):
         stats[i] = 0
     stats[STAT_NOMINAL] = k_nominal
+    if _near_singular(int(nominal[_FAMILY]), Hn, Pn, rt0, target, sols, k_nominal, nominal[_W_POSTURE],
+                      nominal[_W_MARGIN]):
+        stats[STAT_SINGULAR] = 1
     q = np.empty(N)
     work = np.empty(POLISH_SCRATCH)
     count = 0

@@ -34,6 +34,7 @@ from .._kernels.analytic import (FAMILY_SPHERICAL_TWO_INTERSECTING, FAMILY_SPHER
 from .._kernels.analytic_geo import FAMILY_SPHERICAL, FAMILY_THREE_PARALLEL, FAMILY_TWO_INTERSECTING_SEARCH
 from ..exceptions import RobotModelError
 from ..robot.model import REVOLUTE, Robot
+from .._kernels import fk as fk_kernels
 from .fk import pack_chain
 
 ANGLE_TOL = 1e-6  # [rad] axes closer to parallel than this are parallel
@@ -303,11 +304,17 @@ class NearDecomposition:
     """The nominal chain of a near-decomposable 6R arm (near_decompose): `nominal` is the
     Decomposition of the chain made exactly decomposable, its pre (6, 4, 4) and tip (4, 4) [m] the
     nominal chain packed (read from the tool back when nominal.reversed, as the closed form solves
-    it); length_tol [m] and angle_tol [rad] are the tolerances it was found within."""
+    it); length_tol [m] and angle_tol [rad] are the tolerances it was found within; deviation [m
+    and -]: the largest entry-wise difference between the true and the nominal flange pose over
+    DEVIATION_SAMPLES configurations spread over [-pi, pi)^6 (how far the nominal chain is)."""
 
     nominal: Decomposition
     length_tol: float
     angle_tol: float
+    deviation: float
+
+
+DEVIATION_SAMPLES = 64
 
 
 def nominal_packed(H: np.ndarray, P: np.ndarray, rt0: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -382,8 +389,22 @@ def _near_decompose(robot: Robot, length_tol: float, angle_tol: float) -> NearDe
                                   "degrees either)") from None
         name, backwards = f"{d.name}, read from the tool back, nominal", True
     pre, tip = nominal_packed(d.H, d.P, d.rt0)
-    return NearDecomposition(replace(d, name=name, reversed=backwards, pre=pre, tip=tip),
-                             length_tol, angle_tol)
+    return NearDecomposition(replace(d, name=name, reversed=backwards, pre=pre, tip=tip), length_tol, angle_tol,
+                             _deviation(robot, pre, tip, backwards))
+
+
+def _deviation(robot: Robot, pre: np.ndarray, tip: np.ndarray, backwards: bool) -> float:
+    """NearDecomposition.deviation of the nominal chain pre, tip (read backwards when backwards)."""
+    chain = pack_chain(robot)
+    qs = np.random.default_rng(0).uniform(-math.pi, math.pi, (DEVIATION_SAMPLES, 6))
+    true = np.empty((DEVIATION_SAMPLES, 4, 4))
+    nominal = np.empty((DEVIATION_SAMPLES, 4, 4))
+    types = np.zeros(6, dtype=np.int8)
+    fk_kernels.fk_pose_batch_into(chain.pre, chain.tip, chain.joint_types, qs, true)
+    fk_kernels.fk_pose_batch_into(pre, tip, types, np.ascontiguousarray(qs[:, ::-1]) if backwards else qs, nominal)
+    if backwards:
+        nominal = np.array([invert_pose(T) for T in nominal])
+    return float(np.abs(true[:, :3] - nominal[:, :3]).max())
 
 
 _TURNS: "weakref.WeakKeyDictionary[Robot, np.ndarray]" = weakref.WeakKeyDictionary()

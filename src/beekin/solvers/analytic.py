@@ -24,13 +24,13 @@ from .._kernels.analytic_batch import (COL_FUN, COL_POS, COL_ROT, N, ROW_WIDTH, 
                                        gather_branches, pack_geometry, solve_many, solve_pose)
 from .._kernels.record import ENDED_BUDGET
 from .._validate import MAX_POSITION
-from .._seeding import check_seed
+from .._seeding import check_seed, kernel_seed
 from ..exceptions import InvalidInputError
 from ..kinematics.decompose import NEAR_ANGLE_TOL, NEAR_LENGTH_TOL, decompose, invert_pose, turn_copies, turn_joints
 from ..problem import robot_data
 from ..result import IKResult, Status
 from ..robot.library import load_robot
-from .base import Solver, register
+from .base import Solver, get_solver, register
 from .nominal import ROUTE as NOMINAL_ROUTE
 from .nominal import nominal_chain, nominal_geometry, polished_solutions, solve_rows
 from .parameters import SolverParams, param
@@ -251,6 +251,7 @@ class AnalyticParams(SolverParams):
 
 _DEFAULT_PARAMS = AnalyticParams().to_dict()  # what every analytic result lists (the fast paths' too)
 NOMINAL_PARAMS = {**_DEFAULT_PARAMS, "route": NOMINAL_ROUTE}  # ... and one of a near-decomposable arm
+FALLBACK_ROUTE = "nominal closed form found no branch; hybrid search"
 
 
 @dataclass(frozen=True, eq=False)
@@ -331,13 +332,17 @@ class Analytic(Solver):
         return self.make_result(problem, q, f, k, 1, history, ENDED_BUDGET, elapsed, (q, pe, re), base)
 
     def _solve_nominal(self, prepared, position, rotation, x0, seed):
-        """solve_target on a near-decomposable arm: the polished branch nearest x0 (or the middle)."""
+        """solve_target on a near-decomposable arm: the polished branch nearest x0 (or the middle);
+        where there is none, the hybrid solver's answer (params["route"] says which)."""
         problem, base = prepared.problem, prepared.base
         start = perf_counter()
         rows, k, _ = solve_rows(prepared.geometry, position, rotation, _EMPTY if x0 is None else x0, 0)
         elapsed = perf_counter() - start
-        if k <= 0:  # none within reach, convergence and the limits: the general route reports it
-            result = super().solve_target(problem, position, rotation, x0, seed)
+        if k <= 0:  # none within reach, convergence and the limits (a pose where the nominal chain has no
+            # branch may still be reached by the true one): the hybrid search, from the same seed
+            result = get_solver("hybrid")().solve_seeded(problem.aimed_at(position, rotation), kernel_seed(seed), x0)
+            result.params["route"] = FALLBACK_ROUTE
+            return result
         else:
             row = rows[0]
             pe, re, f = row[COL_POS:COL_FUN + 1].tolist()

@@ -18,7 +18,7 @@ import numpy as np
 
 from .._kernels.analytic import MAX_BRANCHES
 from .._kernels.analytic_batch import ROW_WIDTH, pack_geometry
-from .._kernels.nominal import (LIMIT_SLACK, STAT_MERGED, STAT_NOMINAL, STAT_OUTSIDE, STAT_UNCONVERGED, STATS,
+from .._kernels.nominal import (NOMINAL_LIMIT, STAT_MERGED, STAT_NOMINAL, STAT_OUTSIDE, STAT_SINGULAR, STAT_UNCONVERGED, STATS,
                                 nominal_pose, polished_branches)
 from .._validate import MAX_POSITION
 from ..exceptions import RobotModelError
@@ -42,11 +42,12 @@ class PolishStats:
     unconverged: int
     merged: int
     outside: int
+    singular: bool
 
     @classmethod
     def of(cls, stats: np.ndarray) -> "PolishStats":
         s = stats.tolist()
-        return cls(s[STAT_NOMINAL], s[STAT_UNCONVERGED], s[STAT_MERGED], s[STAT_OUTSIDE])
+        return cls(s[STAT_NOMINAL], s[STAT_UNCONVERGED], s[STAT_MERGED], s[STAT_OUTSIDE], bool(s[STAT_SINGULAR]))
 
 
 _CHAINS: "weakref.WeakKeyDictionary" = weakref.WeakKeyDictionary()  # robot -> {tolerances: chain or None}
@@ -87,6 +88,27 @@ class NominalGeometry:
     reverse: bool
 
 
+SINGULAR_FACTOR = 5.0  # the route calls a pose degenerate within this many times the arm's deviation of a
+# singularity of the nominal chain (measured: roots are lost up to about 2 deviations away, none at 7)
+
+
+def _packed(robot, near: NearDecomposition, lower, upper, continuous, centre, point_tool, tip, pre, w_rot, w_posture,
+            w_margin) -> NominalGeometry:
+    d = near.nominal
+    turn = turn_joints(robot)
+    cont = np.asarray(continuous, dtype=bool)
+    nc, nt = (cont[::-1], turn[::-1]) if d.reversed else (cont, turn)
+    threshold = max(SINGULAR_FACTOR * near.deviation, 1e-9)
+    nominal = pack_geometry(d.family, d.H, d.P, d.signs, d.rt0, np.full(6, -NOMINAL_LIMIT), np.full(6, NOMINAL_LIMIT),
+                            np.ascontiguousarray(nc), np.ascontiguousarray(nt),
+                            np.zeros(6), np.zeros(3), d.tip, d.pre, 0.0, threshold, threshold, 1e-9, MAX_POSITION)
+    true = pack_geometry(d.family, d.H, d.P, d.signs, d.rt0, lower, upper, cont, turn, centre, point_tool, tip, pre,
+                         w_rot, w_posture, w_margin, CHECK_TOL, MAX_POSITION)
+    nominal.setflags(write=False)
+    true.setflags(write=False)
+    return NominalGeometry(nominal, true, bool(d.reversed))
+
+
 _GEOMETRY: "weakref.WeakKeyDictionary" = weakref.WeakKeyDictionary()
 
 
@@ -103,27 +125,13 @@ def nominal_geometry(problem, near: NearDecomposition) -> NominalGeometry:
         per_robot = _GEOMETRY[robot] = {}
     found = per_robot.get(key)
     if found is None:
-        d = near.nominal
-        turn = turn_joints(robot)
-        lower, upper, cont = rec.lower, rec.upper, np.asarray(robot.continuous, dtype=bool)
-        if d.reversed:
-            lower, upper, cont, turn_n = lower[::-1], upper[::-1], cont[::-1], turn[::-1]
-        else:
-            turn_n = turn
-        nominal = pack_geometry(d.family, d.H, d.P, d.signs, d.rt0, np.ascontiguousarray(lower - LIMIT_SLACK),
-                                np.ascontiguousarray(upper + LIMIT_SLACK), np.ascontiguousarray(cont),
-                                np.ascontiguousarray(turn_n), np.zeros(6), np.zeros(3), d.tip, d.pre, 0.0, 0.0, 0.0,
-                                1e-9, MAX_POSITION)
-        true = pack_geometry(d.family, d.H, d.P, d.signs, d.rt0, rec.lower, rec.upper, rec.continuous, turn,
-                             rec.centre, rec.point_tool, rec.tip, rec.pre, float(rec.orientation_weight), w_posture,
-                             w_margin, CHECK_TOL, MAX_POSITION)
-        nominal.setflags(write=False)
-        true.setflags(write=False)
-        found = NominalGeometry(nominal, true, bool(d.reversed))
+        found = _packed(robot, near, rec.lower, rec.upper, rec.continuous, rec.centre, rec.point_tool, rec.tip,
+                        rec.pre, float(rec.orientation_weight), w_posture, w_margin)
         if len(per_robot) >= 64:
             per_robot.clear()
-        per_robot[key] = found
-    return found
+        per_robot[key] = (near, found)  # (near kept alive: its id is in the key)
+        return found
+    return found[1]
 
 
 def solve_rows(geometry: NominalGeometry, position: np.ndarray, rotation: np.ndarray, ref: np.ndarray, mode: int):
@@ -136,33 +144,23 @@ def solve_rows(geometry: NominalGeometry, position: np.ndarray, rotation: np.nda
     return rows, k, stats
 
 
-_POLISHED_ARGS: "weakref.WeakKeyDictionary" = weakref.WeakKeyDictionary()
+_POLISHED: "weakref.WeakKeyDictionary" = weakref.WeakKeyDictionary()
 
 
 def polished_solutions(robot, T: np.ndarray, near: NearDecomposition) -> tuple[np.ndarray, PolishStats]:
     """Every polished branch (k, 6) [rad] of the flange pose T (4, 4) [m] of a near-decomposable
     robot (nominal chain `near`), within the limits (the 2 pi representative nearest the middle)
     and FK-checked on the true chain to CHECK_TOL, with what the polish did."""
-    per_robot = _POLISHED_ARGS.get(robot)
+    per_robot = _POLISHED.get(robot)
     if per_robot is None:
-        per_robot = _POLISHED_ARGS[robot] = {}
-    geometry = per_robot.get(id(near))
-    if geometry is None:
+        per_robot = _POLISHED[robot] = {}
+    found = per_robot.get(id(near))
+    if found is None:
         data = robot_data(robot)
-        chain = data.chain
-        d = near.nominal
         lower, upper = data.lower, data.upper
-        cont = np.asarray(robot.continuous, dtype=bool)
-        turn = turn_joints(robot)
-        rl, ru, rc, rt = (lower[::-1], upper[::-1], cont[::-1], turn[::-1]) if d.reversed else (lower, upper, cont, turn)
-        nominal = pack_geometry(d.family, d.H, d.P, d.signs, d.rt0, np.ascontiguousarray(rl - LIMIT_SLACK),
-                                np.ascontiguousarray(ru + LIMIT_SLACK), np.ascontiguousarray(rc),
-                                np.ascontiguousarray(rt), np.zeros(6), np.zeros(3), d.tip, d.pre, 0.0, 0.0, 0.0, 1e-9,
-                                MAX_POSITION)
-        true = pack_geometry(d.family, d.H, d.P, d.signs, d.rt0, lower, upper, cont, turn,
-                             0.5 * (lower + upper), np.zeros(3), chain.tip, chain.pre, 0.0, 0.0, 0.0, CHECK_TOL,
-                             MAX_POSITION)
-        geometry = per_robot[id(near)] = NominalGeometry(nominal, true, bool(d.reversed))
+        found = per_robot[id(near)] = (near, _packed(robot, near, lower, upper, robot.continuous, 0.5 * (lower + upper),
+                                                     np.zeros(3), data.chain.tip, data.chain.pre, 0.0, 0.0, 0.0))
+    geometry = found[1]
     out = np.empty((MAX_BRANCHES, 18))
     stats = np.zeros(STATS, dtype=np.int64)
     k = polished_branches(geometry.nominal, geometry.true, geometry.reverse, np.ascontiguousarray(T, dtype=np.float64),
