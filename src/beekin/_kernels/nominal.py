@@ -36,7 +36,8 @@ NOMINAL_LIMIT = 2.0 * np.pi  # [rad] the nominal chain's limits, every joint: no
 NOMINAL_CHECK_TOL = 1e-3  # [m and -] the nominal closed form's own FK check (on the nominal chain): loose, a
 # branch is only a start of the polish (near a singularity of the nominal chain its subproblems lose accuracy)
 POLISH_EVALUATIONS = 40  # FK + Jacobian evaluations at most per branch's polish
-POLISH_TOL = 1e-13  # [m and -] a polish stops once the entry-wise pose residual is below this
+POLISH_TOL = 1e-12  # [m and -] a polish stops once the entry-wise pose residual is below this,
+ROUNDING = 1e-11  # [m and -] ... or at its first rejected step once below this (rounding: no step lowers it)
 DISTINCT = 1e-7  # [rad] polished branches closer than this (max-norm) are one
 
 # stats (STATS,) int64 written by nominal_pose
@@ -54,8 +55,8 @@ def polish_on_chain(pre, tip, joint_types, q, target, max_evaluations, tol, work
     |e|^2 (then mu / 10, down to 1e-15: Gauss-Newton, quadratic convergence near the root), else
     mu x 10; steps capped at 0.5 rad; no limits (the caller maps the root into them). Stops once the
     entry-wise pose residual is below tol [m and -], after max_evaluations FK + Jacobian
-    evaluations, or when mu exceeds 1e3 (no descent left: the nominal branch has no true root near
-    it). work (POLISH_SCRATCH,): scratch. Returns the final entry-wise residual."""
+    evaluations, when mu exceeds 1e3 (no descent left: the nominal branch has no true root near
+    it), or at a rejected step once below ROUNDING. work (POLISH_SCRATCH,): scratch. Returns the final entry-wise residual."""
     axes = work[0:36].reshape((6, 6))
     pose = work[36:52].reshape((4, 4))
     jac = work[52:88].reshape((6, 6))
@@ -94,7 +95,9 @@ def polish_on_chain(pre, tip, joint_types, q, target, max_evaluations, tol, work
             for j in range(6):
                 q[j] = q_try[j]
             mu = max(0.1 * mu, 1e-15)
-        else:  # rejected: back to q (its Jacobian and error), more damping
+        else:  # rejected: back to q (its Jacobian and error), more damping; done if q is as good as rounding allows
+            if err <= ROUNDING:
+                break
             mu *= 10.0
             fk_jacobian_into(pre, tip, joint_types, point, q, axes, pose, jac)
             pose_error_into(pose, target, rhs)
@@ -110,6 +113,92 @@ def _squared(v):
 
 
 POLISH_SCRATCH = 145
+NEWTON_STEPS = 6  # undamped Newton steps at most before the damped polish takes over
+NEWTON_SCRATCH = 36 + 16 + 6 + 6 + 36 + 3 + 6  # lu, pose, rhs, dq, axes, point, pivots (as floats)
+
+
+@nb.njit(cache=True, nogil=True, inline="always")
+def _lu_solve_into(lu, piv, rhs, dq):
+    """dq (6,) = J^-1 rhs for the LU factors lu (6, 6) and row swaps piv (6,) of _lu_factor
+    (rhs is permuted in place)."""
+    for c in range(6):
+        p = int(piv[c])
+        if p != c:
+            t = rhs[c]
+            rhs[c] = rhs[p]
+            rhs[p] = t
+    for r in range(6):
+        v = rhs[r]
+        for j in range(r):
+            v -= lu[r, j] * dq[j]
+        dq[r] = v
+    for r in range(5, -1, -1):
+        v = dq[r]
+        for j in range(r + 1, 6):
+            v -= lu[r, j] * dq[j]
+        dq[r] = v / lu[r, r]
+
+
+@nb.njit(cache=True, nogil=True, inline="always")
+def _lu_factor(lu, piv):
+    """LU factorisation of lu (6, 6) in place with partial pivoting (piv[c]: the row swapped into
+    row c at step c). False when a pivot is below 1e-12 (a singular Jacobian)."""
+    for c in range(6):
+        best = c
+        for r in range(c + 1, 6):
+            if abs(lu[r, c]) > abs(lu[best, c]):
+                best = r
+        piv[c] = best
+        if best != c:
+            for j in range(6):
+                t = lu[c, j]
+                lu[c, j] = lu[best, j]
+                lu[best, j] = t
+        if abs(lu[c, c]) < 1e-12:
+            return False
+        for r in range(c + 1, 6):
+            f = lu[r, c] / lu[c, c]
+            lu[r, c] = f
+            for j in range(c + 1, 6):
+                lu[r, j] -= f * lu[c, j]
+    return True
+
+
+@nb.njit(cache=True, nogil=True)
+def newton_polish(pre, tip, joint_types, q, target, tol, work):
+    """Undamped Newton steps moving q (6,) [rad] in place towards the flange pose target (4, 4) [m]
+    of the chain pre, tip: dq = J^-1 e on the geometric Jacobian at the flange (LU with partial
+    pivoting), e the pose error twist. From a nominal branch (a residual of the order of the
+    calibration offsets) the error squares at every step: three steps reach rounding. Stops below
+    tol, after NEWTON_STEPS, at a singular Jacobian, or once a step fails to divide the residual by
+    4 (the caller then polishes with damping, polish_on_chain). work (NEWTON_SCRATCH,): scratch.
+    Returns the final entry-wise residual [m and -]."""
+    lu = work[0:36].reshape((6, 6))
+    pose = work[36:52].reshape((4, 4))
+    rhs = work[52:58]
+    dq = work[58:64]
+    axes = work[64:100].reshape((6, 6))
+    point = work[100:103]
+    piv = work[103:109]
+    for r in range(3):
+        point[r] = tip[r, 3]
+    fk_jacobian_into(pre, tip, joint_types, point, q, axes, pose, lu)
+    err = _residual(pose, target)
+    for _ in range(NEWTON_STEPS):
+        if err <= tol:
+            return err
+        pose_error_into(pose, target, rhs)
+        if not _lu_factor(lu, piv):
+            return err
+        _lu_solve_into(lu, piv, rhs, dq)
+        for j in range(6):
+            q[j] += dq[j]
+        fk_jacobian_into(pre, tip, joint_types, point, q, axes, pose, lu)
+        new = _residual(pose, target)
+        if not new < 0.25 * err:
+            return new
+        err = new
+    return err
 
 
 @nb.njit(cache=True, nogil=True, inline="always")
@@ -220,11 +309,16 @@ def polished_branches(nominal, true, reverse, T, out, stats):
         stats[STAT_SINGULAR] = 1
     q = np.empty(N)
     work = np.empty(POLISH_SCRATCH)
+    newton = np.empty(NEWTON_SCRATCH)
     count = 0
     for b in range(k_nominal):
         for j in range(N):
             q[j] = sols[b, N - 1 - j] if reverse else sols[b, j]
-        err = polish_on_chain(pre, tip, _REVOLUTE, q, T, POLISH_EVALUATIONS, POLISH_TOL, work)
+        err = newton_polish(pre, tip, _REVOLUTE, q, T, POLISH_TOL, newton)
+        if not err <= ROUNDING:
+            for j in range(N):  # the damped polish from the nominal branch again (Newton may have strayed)
+                q[j] = sols[b, N - 1 - j] if reverse else sols[b, j]
+            err = polish_on_chain(pre, tip, _REVOLUTE, q, T, POLISH_EVALUATIONS, POLISH_TOL, work)
         if not err <= check_tol:
             stats[STAT_UNCONVERGED] += 1
             continue

@@ -1,0 +1,128 @@
+"""solve_all on calibrated arms: a UR5, a PUMA 560 and a KUKA KR 6-like arm whose D-H parameters are
+moved as a factory calibration moves them (every a, d by up to 0.5 mm, every alpha, theta by up to
+0.05 degree, uniformly at random, a new draw per arm). No exact closed form applies; the nominal
+chain's closed form, polished on the true chain (beekin.solvers.nominal), does.
+
+Per pose, through the public API the way users call it (`beekin.IK(robot, solver=..., tol=1e-10,
+rot_tol=1e-10).solve_all(T)`, then every entry's q, success and errors read), interleaved pose by
+pose: solver="analytic", the default solver (hybrid: its solve_all takes the same route on such an
+arm), and the spread search the default solve_all ran on these arms before (the hybrid given
+joint_weights, which keeps it on its general route), all with seed 0. Reported: the share of the
+ground truth's roots each lists (answers polished to 1e-12 and matched within 1e-3 rad), the
+largest FK residual of any answer on the true chain, the poses where the spread search filled in,
+and the time per pose (median, mean, 90th and 99th percentile).
+
+Ground truth per pose: LM descents (the hybrid's settings) from `--truth` uniform random starts, one
+clipped at the limits and one through the limits that span a turn, polished to 1e-12 and
+deduplicated by branch (1e-3 rad, whole turns wrapped), as benchmarks/solve_all_coverage.py.
+
+    python benchmarks/calibrated.py --arms 4 --poses 250 --truth 2000
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import os
+import sys
+import time
+
+import numpy as np
+
+import beekin
+
+sys.path.insert(0, os.path.dirname(__file__))
+from solve_all_coverage import branch_gap, ground_truth, polished  # noqa: E402  (the ground truth; internals)
+
+TARGET_US = 25.0
+
+
+def kuka_kr6() -> beekin.Robot:
+    """A KUKA KR 6 R900-like spherical-wrist arm (as benchmarks/analytic_speed.py)."""
+    rows = [(-np.pi / 2, 0.025, 0.400, 0.0), (0.0, 0.455, 0.0, 0.0), (-np.pi / 2, 0.035, 0.0, 0.0),
+            (np.pi / 2, 0.0, 0.420, 0.0), (-np.pi / 2, 0.0, 0.0, 0.0), (0.0, 0.0, 0.080, 0.0)]
+    limits = np.deg2rad([(-170, 170), (-190, 45), (-120, 156), (-185, 185), (-120, 120), (-350, 350)])
+    return beekin.from_dh(rows, convention="standard", limits=limits, name="kuka_kr6_like")
+
+
+BASES = {"ur5": lambda: beekin.load_robot("ur5"), "puma560": lambda: beekin.load_robot("puma560"),
+         "kuka_kr6_like": kuka_kr6}
+
+
+def calibrated(robot: beekin.Robot, seed: int, length: float = 5e-4, angle: float = math.radians(0.05)) -> beekin.Robot:
+    """robot with every a, d moved by up to `length` [m] and every alpha, theta by up to `angle` [rad]."""
+    rng = np.random.default_rng(seed)
+    dh = np.array(robot.dh, dtype=float)
+    dh[:, 0] += rng.uniform(-angle, angle, 6)
+    dh[:, 3] += rng.uniform(-angle, angle, 6)
+    dh[:, 1] += rng.uniform(-length, length, 6)
+    dh[:, 2] += rng.uniform(-length, length, 6)
+    return beekin.from_dh(dh, convention=robot.convention, limits=np.c_[robot.lower, robot.upper],
+                          name=f"{robot.name}_calibrated_{seed}")
+
+
+def read_all(sols) -> None:
+    """What a user waits for: every entry's q, success and errors."""
+    for r in sols:
+        r.q, r.success, r.position_error, r.orientation_error
+
+
+def timed(ik, T, **options):
+    start = time.perf_counter()
+    sols = ik.solve_all(T, seed=0, **options)
+    read_all(sols)
+    return time.perf_counter() - start, sols
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--arms", type=int, default=4, help="calibrated arms per family")
+    parser.add_argument("--poses", type=int, default=250, help="poses per arm")
+    parser.add_argument("--truth", type=int, default=2000, help="ground-truth starts per pose")
+    parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--no-spread", action="store_true", help="skip the spread-search column")
+    args = parser.parse_args()
+    print(f"calibration offsets: a, d up to 0.5 mm, alpha, theta up to 0.05 deg; {args.arms} arms per family x "
+          f"{args.poses} poses; ground truth {args.truth} LM starts per pose; tol = rot_tol = 1e-10")
+    print(f"{'arm':15s} {'route':17s} {'coverage':>18s} {'max FK err':>10s} {'filled':>7s} "
+          f"{'median us':>9s} {'mean us':>9s} {'p90 us':>9s} {'p99 us':>9s}")
+    columns = ["analytic", "default"] + ([] if args.no_spread else ["spread (before)"])
+    for family, make in BASES.items():
+        stats = {c: {"t": [], "hit": 0, "err": 0.0, "filled": 0} for c in columns}
+        total = 0
+        for a in range(args.arms):
+            robot = calibrated(make(), args.seed + 100 * a + 1)
+            iks = {"analytic": beekin.IK(robot, solver="analytic", tol=1e-10, rot_tol=1e-10),
+                   "default": beekin.IK(robot, tol=1e-10, rot_tol=1e-10)}
+            iks["spread (before)"] = iks["default"]
+            rng = np.random.default_rng(args.seed + a)
+            warm = beekin.fk(robot, 0.5 * (robot.lower + robot.upper))
+            for c in columns:  # compiled or loaded before the clock starts
+                timed(iks[c], warm, **({"joint_weights": np.ones(6)} if c.startswith("spread") else {}))
+            for _ in range(args.poses):
+                q = robot.lower + rng.random(6) * (robot.upper - robot.lower)
+                T = beekin.fk(robot, q)
+                truth = ground_truth(robot, T, args.truth, rng)
+                total += len(truth)
+                for c in columns:
+                    elapsed, sols = timed(iks[c], T, **({"joint_weights": np.ones(6)} if c.startswith("spread") else {}))
+                    s = stats[c]
+                    s["t"].append(elapsed)
+                    s["filled"] += sols.route is not None and "filled" in sols.route
+                    ok = [r.q for r in sols if r.success]
+                    for r in sols:
+                        if r.success:
+                            s["err"] = max(s["err"], float(np.abs(beekin.fk(robot, r.q) - T)[:3].max()))
+                    ours = polished(robot, T, np.array(ok).reshape(-1, 6))
+                    s["hit"] += sum(1 for g in truth if len(ours) and branch_gap(robot, ours, g).min() <= 1e-3)
+        for c in columns:
+            s = stats[c]
+            us = 1e6 * np.asarray(s["t"])
+            cov = f"{100 * s['hit'] / max(total, 1):.2f}% ({s['hit']}/{total})"
+            print(f"{family:15s} {c:17s} {cov:>18s} {s['err']:10.1e} {s['filled']:7d} {np.median(us):9.1f} "
+                  f"{us.mean():9.1f} {np.quantile(us, 0.9):9.1f} {np.quantile(us, 0.99):9.1f}")
+    print(f"goal: 100 % of the ground truth's branches, every one to 1e-10; <= {TARGET_US:g} us per pose")
+
+
+if __name__ == "__main__":
+    main()
