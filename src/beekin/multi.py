@@ -175,7 +175,8 @@ def _polished(ik, found, position, rotation, x0, seed, max_solutions, distinct_t
         instance.warm_up(problem)
         distinct_tol = _validate.as_positive(distinct_tol, "distinct_tol [rad or m]", error=InvalidParameterError)
         (_, extra), spread_warning, _ = _spread_search(instance, problem, SPREAD_STARTS if starts is None else int(starts),
-                                                       _seeding.root_entropy(seed), distinct_tol, None, FILL_FIRST)
+                                                       _seeding.root_entropy(seed), distinct_tol, None,
+                                                       FILL_FIRST if polish.singular else SPREAD_FIRST)
         new = [r for r in extra if all(branch_distance(robot, r.q, p.q) > distinct_tol for p in kept)]
         for r in new:
             r.params["route"] = FILLED_ROUTE
@@ -187,6 +188,7 @@ def _polished(ik, found, position, rotation, x0, seed, max_solutions, distinct_t
             kept = [kept[i] for i in _order(robot, np.array([r.q for r in kept]), ref, np.ones(robot.dof))]
         if not kept:  # nothing reached: the solver's own (failed) answer
             failed = ik.solver.solve_seeded(problem, int(_seeding.kernel_seeds(_seeding.root_entropy(seed), 1)[0]))
+            failed.params["route"] = route
             return Solutions([failed], None, [0], warning=warning, robot=robot, route=route,
                              unconverged=polish.unconverged)
     if max_solutions is not None and len(kept) > max_solutions:
@@ -303,7 +305,7 @@ _NO_HISTORY = np.zeros(1)
 MAX_SWEEP_SAMPLES = 20_000  # samples of a free-joint sweep at most (each solves a 6-joint chain; 10^5 took 73 s)
 SPREAD_FIRST = 192  # LM starts the spread search runs at least (see _spread_search)
 SPREAD_STARTS = 2048  # ... and at most (benchmarks/solve_all_coverage.py measures the coverage)
-FILL_FIRST = 4 * SPREAD_FIRST  # ... and where it fills in the nominal closed form's branches (a degenerate pose)
+FILL_FIRST = 4 * SPREAD_FIRST  # ... and where it fills in the nominal closed form's branches at a degenerate pose
 SPREAD_SUCCESSES = 16  # ... going on while fewer descents than this succeeded (unless none did after 4 x SPREAD_FIRST)
 
 

@@ -35,7 +35,7 @@ NOMINAL_LIMIT = 2.0 * np.pi  # [rad] the nominal chain's limits, every joint: no
 # [-pi, pi]; a branch outside the true limits may polish into them, and is wanted for _near_singular)
 NOMINAL_CHECK_TOL = 1e-3  # [m and -] the nominal closed form's own FK check (on the nominal chain): loose, a
 # branch is only a start of the polish (near a singularity of the nominal chain its subproblems lose accuracy)
-POLISH_EVALUATIONS = 40  # FK + Jacobian evaluations at most per branch's polish
+POLISH_EVALUATIONS = 200  # FK + Jacobian evaluations at most per branch's polish
 POLISH_TOL = 1e-12  # [m and -] a polish stops once the entry-wise pose residual is below this,
 ROUNDING = 1e-11  # [m and -] ... or at its first rejected step once below this (rounding: no step lowers it)
 DISTINCT = 1e-7  # [rad] polished branches closer than this (max-norm) are one
