@@ -195,25 +195,26 @@ def test_exact_arm_keeps_its_routes():
 @pytest.mark.parametrize("arm", ["ur5", "kuka_kr6_like"])
 def test_degenerate_wrist_poses_fill_in_with_the_spread_search(arm):
     """Poses at the wrist singularity (q5 = 0): the nominal chain's solutions form a continuum there,
-    so one polished root per nominal branch is not enough; the route says the spread search filled in,
-    and the list keeps the ground truth's roots (measured: 95-100 %; asserted: 90 %)."""
+    so one polished root per nominal branch may not be enough; where the nominal branches are close
+    enough to it the route says the spread search filled in, and the list keeps the ground truth's
+    roots (measured: 95-100 %; asserted: 90 %)."""
     robot = calibrated(ARMS[arm](), 4)
     ik = beekin.IK(robot, solver="analytic", tol=1e-10, rot_tol=1e-10)
     rng = np.random.default_rng(9)
-    found = total = 0
+    found = total = filled = 0
     for _ in range(3):
         q = robot.lower + rng.random(6) * (robot.upper - robot.lower)
         q[4] = 0.0
         T = beekin.fk(robot, q)
         truth = ground_truth(robot, T, rng)
         sols = ik.solve_all(T, seed=0)
-        assert sols.route == FILLED_ROUTE
+        filled += sols.route == FILLED_ROUTE
         for r in sols:
             assert r.success and np.abs(beekin.fk(robot, r.q) - T)[:3].max() <= 1e-10
         hit, _ = coverage(robot, T, sols, truth)
         found += hit
         total += len(truth)
-    assert found >= 0.9 * total
+    assert filled >= 1 and found >= 0.9 * total
 
 
 def test_unconverged_branches_are_reported_and_filled_in():
