@@ -7,7 +7,9 @@ Per pose, through the public API the way users call it (`beekin.IK(robot, solver
 rot_tol=1e-10).solve_all(T)`, then every entry's q, success and errors read), interleaved pose by
 pose: solver="analytic", the default solver (hybrid: its solve_all takes the same route on such an
 arm), and the spread search the default solve_all ran on these arms before (the hybrid given
-joint_weights, which keeps it on its general route), all with seed 0. Reported: the share of the
+joint_weights, which keeps it on its general route), all with seed 0; and, as the yardstick of the
+machine's speed in the same run, the uncalibrated (textbook) arm's exact closed form at the same
+configuration (solver="analytic"). Reported: the share of the
 ground truth's roots each lists (answers polished to 1e-12 and matched within 1e-3 rad), the
 largest FK residual of any answer on the true chain, the poses where the spread search filled in,
 and the time per pose (median, mean, 90th and 99th percentile).
@@ -87,8 +89,12 @@ def main() -> None:
     print(f"{'arm':15s} {'route':17s} {'coverage':>18s} {'max FK err':>10s} {'filled':>7s} "
           f"{'median us':>9s} {'mean us':>9s} {'p90 us':>9s} {'p99 us':>9s}")
     columns = ["analytic", "default"] + ([] if args.no_spread else ["spread (before)"])
+    exact_column = "textbook arm"  # the uncalibrated arm's exact closed form (solver="analytic"), same q, same run
     for family, make in BASES.items():
         stats = {c: {"t": [], "hit": 0, "err": 0.0, "filled": 0} for c in columns}
+        exact_times = []
+        exact = beekin.IK(make(), solver="analytic", tol=1e-10, rot_tol=1e-10)
+        timed(exact, beekin.fk(exact.robot, np.zeros(6)))
         total = 0
         for a in range(args.arms):
             robot = calibrated(make(), args.seed + 100 * a + 1)
@@ -104,6 +110,7 @@ def main() -> None:
                 T = beekin.fk(robot, q)
                 truth = ground_truth(robot, T, args.truth, rng)
                 total += len(truth)
+                exact_times.append(timed(exact, beekin.fk(exact.robot, q))[0])
                 for c in columns:
                     elapsed, sols = timed(iks[c], T, **({"joint_weights": np.ones(6)} if c.startswith("spread") else {}))
                     s = stats[c]
@@ -121,6 +128,9 @@ def main() -> None:
             cov = f"{100 * s['hit'] / max(total, 1):.2f}% ({s['hit']}/{total})"
             print(f"{family:15s} {c:17s} {cov:>18s} {s['err']:10.1e} {s['filled']:7d} {np.median(us):9.1f} "
                   f"{us.mean():9.1f} {np.quantile(us, 0.9):9.1f} {np.quantile(us, 0.99):9.1f}")
+        us = 1e6 * np.asarray(exact_times)
+        print(f"{family:15s} {exact_column:17s} {'-':>18s} {'-':>10s} {'-':>7s} {np.median(us):9.1f} {us.mean():9.1f} "
+              f"{np.quantile(us, 0.9):9.1f} {np.quantile(us, 0.99):9.1f}")
     print(f"goal: 100 % of the ground truth's branches, every one to 1e-10; <= {TARGET_US:g} us per pose")
 
 
