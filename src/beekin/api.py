@@ -90,7 +90,11 @@ def solve_all(robot, position=None, *, orientation=None, pose=None, rpy=None, ro
     configuration drawn from that seed, keeping each distinct successful answer likewise; it stops
     after `patience` attempts in a row (default 30) find nothing new, at `max_solutions`, or after
     `attempts`; reaching a stated max_solutions or attempts is reported in the result's `warning`,
-    as is a redundant arm's continuous family.
+    as is a redundant arm's continuous family. On an arm within a tolerance of a closed-form family
+    (a calibrated arm: beekin.solvers.nominal), the "analytic" solver and the hybrid (where its
+    spread search would run) list the nominal chain's closed-form branches polished on the true
+    chain, the spread search filling in where a branch did not converge or the pose is degenerate
+    (the result's `route`, `unconverged` and `warning` say so).
 
     Args:
         robot: a Robot or a built-in name. position: (3,) target [m] or a (4, 4) pose.
