@@ -235,3 +235,18 @@ def test_unconverged_branches_are_reported_and_filled_in():
     assert sols.route == FILLED_ROUTE and "did not converge" in sols.warning
     assert any(np.abs(beekin.fk(robot, r.q) - T)[:3].max() <= 1e-10 for r in sols)
     assert all(r.success for r in sols)
+
+
+def test_batches_paths_and_ordering_take_the_route():
+    robot = calibrated(beekin.load_robot("ur5"), 3)
+    rng = np.random.default_rng(0)
+    Q = robot.lower + rng.random((6, 6)) * (robot.upper - robot.lower)
+    poses = np.array([beekin.fk(robot, q) for q in Q])
+    batch = beekin.solve_batch(robot, poses=poses, solver="analytic", tol=1e-10, rot_tol=1e-10)
+    assert batch.success.all()
+    table = beekin.solve_all_batch(robot, poses=poses, tol=1e-10, rot_tol=1e-10)
+    assert table.success.all() and not table.complete and set(table.row.tolist()) == set(range(6))
+    for i, q in zip(table.row, table.q):
+        assert np.abs(beekin.fk(robot, q) - poses[i])[:3].max() <= 1e-10
+    nearest = beekin.solve_all(robot, poses[0], solver="analytic", x0=Q[0], tol=1e-10, rot_tol=1e-10)
+    assert nearest.route in (ROUTE, FILLED_ROUTE) and np.abs(nearest[0].q - Q[0]).max() < 1e-6
