@@ -5,7 +5,7 @@ chain's closed form, polished on the true chain (beekin.solvers.nominal), does.
 
 Per pose, through the public API the way users call it (`beekin.IK(robot, solver=..., tol=1e-10,
 rot_tol=1e-10).solve_all(T)`, then every entry's q, success and errors read), interleaved pose by
-pose: solver="analytic", the default solver (hybrid: its solve_all takes the same route on such an
+pose (the order rotating; every pose's ground truth computed before any clock runs): solver="analytic", the default solver (hybrid: its solve_all takes the same route on such an
 arm), and the spread search the default solve_all ran on these arms before (the hybrid given
 joint_weights, which keeps it on its general route), all with seed 0; and, as the yardstick of the
 machine's speed in the same run, the uncalibrated (textbook) arm's exact closed form at the same
@@ -69,6 +69,11 @@ def read_all(sols) -> None:
         r.q, r.success, r.position_error, r.orientation_error
 
 
+def options_of(column: str) -> dict:
+    """The spread-search column keeps the hybrid on its general route (joint_weights given)."""
+    return {"joint_weights": np.ones(6)} if column.startswith("spread") else {}
+
+
 def timed(ik, T, **options):
     start = time.perf_counter()
     sols = ik.solve_all(T, seed=0, **options)
@@ -91,28 +96,31 @@ def main() -> None:
     columns = ["analytic", "default"] + ([] if args.no_spread else ["spread (before)"])
     exact_column = "textbook arm"  # the uncalibrated arm's exact closed form (solver="analytic"), same q, same run
     for family, make in BASES.items():
-        stats = {c: {"t": [], "hit": 0, "err": 0.0, "filled": 0} for c in columns}
-        exact_times = []
-        exact = beekin.IK(make(), solver="analytic", tol=1e-10, rot_tol=1e-10)
-        timed(exact, beekin.fk(exact.robot, np.zeros(6)))
+        stats = {c: {"t": [], "hit": 0, "err": 0.0, "filled": 0} for c in columns + [exact_column]}
         total = 0
+        exact = beekin.IK(make(), solver="analytic", tol=1e-10, rot_tol=1e-10)
         for a in range(args.arms):
             robot = calibrated(make(), args.seed + 100 * a + 1)
             iks = {"analytic": beekin.IK(robot, solver="analytic", tol=1e-10, rot_tol=1e-10),
-                   "default": beekin.IK(robot, tol=1e-10, rot_tol=1e-10)}
+                   "default": beekin.IK(robot, tol=1e-10, rot_tol=1e-10), exact_column: exact}
             iks["spread (before)"] = iks["default"]
             rng = np.random.default_rng(args.seed + a)
+            qs = [robot.lower + rng.random(6) * (robot.upper - robot.lower) for _ in range(args.poses)]
+            poses = [beekin.fk(robot, q) for q in qs]
+            truths = [ground_truth(robot, T, args.truth, rng) for T in poses]  # before any clock runs
             warm = beekin.fk(robot, 0.5 * (robot.lower + robot.upper))
             for c in columns:  # compiled or loaded before the clock starts
-                timed(iks[c], warm, **({"joint_weights": np.ones(6)} if c.startswith("spread") else {}))
-            for _ in range(args.poses):
-                q = robot.lower + rng.random(6) * (robot.upper - robot.lower)
-                T = beekin.fk(robot, q)
-                truth = ground_truth(robot, T, args.truth, rng)
+                timed(iks[c], warm, **options_of(c))
+            timed(exact, beekin.fk(exact.robot, np.zeros(6)))
+            order = columns + [exact_column]
+            for p, (q, T, truth) in enumerate(zip(qs, poses, truths)):
                 total += len(truth)
-                exact_times.append(timed(exact, beekin.fk(exact.robot, q))[0])
-                for c in columns:
-                    elapsed, sols = timed(iks[c], T, **({"joint_weights": np.ones(6)} if c.startswith("spread") else {}))
+                turn = order[p % len(order):] + order[:p % len(order)]  # interleaved, the order rotating
+                for c in turn:
+                    if c == exact_column:  # the textbook arm at the same configuration
+                        stats[c]["t"].append(timed(exact, beekin.fk(exact.robot, q))[0])
+                        continue
+                    elapsed, sols = timed(iks[c], T, **options_of(c))
                     s = stats[c]
                     s["t"].append(elapsed)
                     s["filled"] += sols.route is not None and "filled" in sols.route
@@ -122,15 +130,16 @@ def main() -> None:
                             s["err"] = max(s["err"], float(np.abs(beekin.fk(robot, r.q) - T)[:3].max()))
                     ours = polished(robot, T, np.array(ok).reshape(-1, 6))
                     s["hit"] += sum(1 for g in truth if len(ours) and branch_gap(robot, ours, g).min() <= 1e-3)
-        for c in columns:
+        for c in columns + [exact_column]:
             s = stats[c]
             us = 1e6 * np.asarray(s["t"])
-            cov = f"{100 * s['hit'] / max(total, 1):.2f}% ({s['hit']}/{total})"
-            print(f"{family:15s} {c:17s} {cov:>18s} {s['err']:10.1e} {s['filled']:7d} {np.median(us):9.1f} "
+            if c == exact_column:
+                cov, err, filled = "-", "-", "-"
+            else:
+                cov = f"{100 * s['hit'] / max(total, 1):.2f}% ({s['hit']}/{total})"
+                err, filled = f"{s['err']:.1e}", str(s["filled"])
+            print(f"{family:15s} {c:17s} {cov:>18s} {err:>10s} {filled:>7s} {np.median(us):9.1f} "
                   f"{us.mean():9.1f} {np.quantile(us, 0.9):9.1f} {np.quantile(us, 0.99):9.1f}")
-        us = 1e6 * np.asarray(exact_times)
-        print(f"{family:15s} {exact_column:17s} {'-':>18s} {'-':>10s} {'-':>7s} {np.median(us):9.1f} {us.mean():9.1f} "
-              f"{np.quantile(us, 0.9):9.1f} {np.quantile(us, 0.99):9.1f}")
     print(f"goal: 100 % of the ground truth's branches, every one to 1e-10; <= {TARGET_US:g} us per pose")
 
 
