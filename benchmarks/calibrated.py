@@ -18,7 +18,8 @@ Ground truth per pose: LM descents (the hybrid's settings) from `--truth` unifor
 clipped at the limits and one through the limits that span a turn, polished to 1e-12 and
 deduplicated by branch (1e-3 rad, whole turns wrapped), as benchmarks/solve_all_coverage.py.
 
-    python benchmarks/calibrated.py --arms 4 --poses 250 --truth 2000
+    python benchmarks/calibrated.py --arms 3 --poses 200 --truth 1000
+    python benchmarks/calibrated.py --timing-only --arms 3 --poses 1000
 """
 
 from __future__ import annotations
@@ -81,6 +82,30 @@ def timed(ik, T, **options):
     return time.perf_counter() - start, sols
 
 
+def timing_only(args) -> None:
+    """solve_all + read per pose, each IK in a loop of its own over precomputed poses."""
+    print(f"solve_all(solver='analytic') + read, tol = rot_tol = 1e-10, {args.arms} arms x {args.poses} poses, "
+          "each loop alone")
+    for family, make in BASES.items():
+        for label, robots in (("calibrated", [calibrated(make(), args.seed + 100 * a + 1) for a in range(args.arms)]),
+                              ("textbook arm", [make()])):
+            times, filled = [], 0
+            for robot in robots:
+                ik = beekin.IK(robot, solver="analytic", tol=1e-10, rot_tol=1e-10)
+                rng = np.random.default_rng(args.seed)
+                poses = [beekin.fk(robot, robot.lower + rng.random(6) * (robot.upper - robot.lower))
+                         for _ in range(args.poses)]
+                for T in poses[:20]:  # compiled or loaded, warm
+                    timed(ik, T)
+                for T in poses:
+                    elapsed, sols = timed(ik, T)
+                    times.append(elapsed)
+                    filled += sols.route is not None and "filled" in sols.route
+            us = 1e6 * np.asarray(times)
+            print(f"{family:15s} {label:13s} median {np.median(us):7.1f} us  mean {us.mean():7.1f}  p90 "
+                  f"{np.quantile(us, 0.9):7.1f}  p99 {np.quantile(us, 0.99):8.1f}  spread filled in {filled}/{len(us)}")
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--arms", type=int, default=4, help="calibrated arms per family")
@@ -88,7 +113,12 @@ def main() -> None:
     parser.add_argument("--truth", type=int, default=2000, help="ground-truth starts per pose")
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--no-spread", action="store_true", help="skip the spread-search column")
+    parser.add_argument("--timing-only", action="store_true",
+                        help="no ground truth: each arm's solve_all (analytic) timed alone, pose after pose, "
+                             "then the textbook arm's in its own loop (no other kernel between the calls)")
     args = parser.parse_args()
+    if args.timing_only:
+        return timing_only(args)
     print(f"calibration offsets: a, d up to 0.5 mm, alpha, theta up to 0.05 deg; {args.arms} arms per family x "
           f"{args.poses} poses; ground truth {args.truth} LM starts per pose; tol = rot_tol = 1e-10")
     print(f"{'arm':15s} {'route':17s} {'coverage':>18s} {'max FK err':>10s} {'filled':>7s} "
@@ -113,6 +143,7 @@ def main() -> None:
                 timed(iks[c], warm, **options_of(c))
             timed(exact, beekin.fk(exact.robot, np.zeros(6)))
             order = columns + [exact_column]
+            answers = {c: [] for c in columns}
             for p, (q, T, truth) in enumerate(zip(qs, poses, truths)):
                 total += len(truth)
                 turn = order[p % len(order):] + order[:p % len(order)]  # interleaved, the order rotating
@@ -124,10 +155,12 @@ def main() -> None:
                     s = stats[c]
                     s["t"].append(elapsed)
                     s["filled"] += sols.route is not None and "filled" in sols.route
-                    ok = [r.q for r in sols if r.success]
-                    for r in sols:
-                        if r.success:
-                            s["err"] = max(s["err"], float(np.abs(beekin.fk(robot, r.q) - T)[:3].max()))
+                    answers[c].append([r.q for r in sols if r.success])
+            for c in columns:  # checked after the clocks (the polish is a parallel kernel: its threads linger)
+                s = stats[c]
+                for T, truth, ok in zip(poses, truths, answers[c]):
+                    for q in ok:
+                        s["err"] = max(s["err"], float(np.abs(beekin.fk(robot, q) - T)[:3].max()))
                     ours = polished(robot, T, np.array(ok).reshape(-1, 6))
                     s["hit"] += sum(1 for g in truth if len(ours) and branch_gap(robot, ours, g).min() <= 1e-3)
         for c in columns + [exact_column]:
