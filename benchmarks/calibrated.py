@@ -87,8 +87,9 @@ def timing_only(args) -> None:
     print(f"solve_all(solver='analytic') + read, tol = rot_tol = 1e-10, {args.arms} arms x {args.poses} poses, "
           "each loop alone")
     for family, make in BASES.items():
-        for label, robots in (("calibrated", [calibrated(make(), args.seed + 100 * a + 1) for a in range(args.arms)]),
-                              ("textbook arm", [make()])):
+        loops = [("calibrated", [calibrated(make(), args.seed + 100 * a + 1) for a in range(args.arms)]),
+                 ("textbook arm", [make()])]
+        for label, robots in loops[1:] if args.textbook_only else loops:
             times, filled = [], 0
             for robot in robots:
                 ik = beekin.IK(robot, solver="analytic", tol=1e-10, rot_tol=1e-10)
@@ -116,6 +117,9 @@ def main() -> None:
     parser.add_argument("--timing-only", action="store_true",
                         help="no ground truth: each arm's solve_all (analytic) timed alone, pose after pose, "
                              "then the textbook arm's in its own loop (no other kernel between the calls)")
+    parser.add_argument("--textbook-only", action="store_true",
+                        help="with --timing-only: the textbook arms alone (runs on a tree without the nominal route, "
+                             "to compare two trees: PYTHONPATH=<tree>/src)")
     args = parser.parse_args()
     if args.timing_only:
         return timing_only(args)
