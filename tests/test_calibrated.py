@@ -14,7 +14,7 @@ import beekin
 from beekin._kernels.multistart import distinct_rows
 from beekin.exceptions import RobotModelError
 from beekin.kinematics.decompose import decompose, decompose_frames, near_decompose, nominal_packed
-from beekin.multi import _spread_joints
+from beekin.solvers.branches import spread_joints
 from beekin.problem import IKProblem
 from beekin.solvers import get_solver
 from beekin.solvers.analytic import FALLBACK_ROUTE
@@ -76,7 +76,7 @@ def ground_truth(robot, T, rng) -> np.ndarray:
     hybrid = get_solver("hybrid")()
     unit = rng.random((TRUTH_STARTS, 6))
     clipped, ok, _ = hybrid.branch_search(problem, robot.lower + unit * (robot.upper - robot.lower))
-    opened, same = _spread_joints(robot)
+    opened, same = spread_joints(robot)
     through, _, _, _ = hybrid.spread_search(problem, unit, np.zeros(6), TRUTH_STARTS, opened, same, 1e-3)
     ends = polished(robot, T, np.concatenate([through, clipped[ok]]))
     keep = np.empty(len(ends), dtype=np.int64)
@@ -85,7 +85,7 @@ def ground_truth(robot, T, rng) -> np.ndarray:
 
 
 def gap(robot, qs, g) -> np.ndarray:
-    same = _spread_joints(robot)[1]
+    same = spread_joints(robot)[1]
     d = np.asarray(qs) - g
     return np.abs(np.where(same, (d + np.pi) % (2 * np.pi) - np.pi, d)).max(axis=-1)
 
