@@ -26,6 +26,7 @@ from ..result import IKResult, Status
 from ..robot.model import REVOLUTE
 
 SPREAD_FIRST = 192  # LM starts the spread search runs at least (see spread)
+FILL_FIRST = 4 * SPREAD_FIRST  # ... and where it fills in a nominal closed form's branches at a degenerate pose
 SPREAD_STARTS = 2048  # ... and at most (benchmarks/solve_all_coverage.py measures the coverage)
 SPREAD_SUCCESSES = 16  # ... going on while fewer descents than this succeeded (unless none did after 4 x SPREAD_FIRST)
 
@@ -41,7 +42,8 @@ class BranchSearch:
         closer than this (max-norm, by branch) are one;
     spread: True when neither attempts nor patience was given (a solver may spread its own starts);
     attempts, patience: repeated solves' budget (stop after `patience` attempts without a new branch);
-    starts: the spread search's largest number of descents.
+    starts: the spread search's largest number of descents; first: its smallest (SPREAD_FIRST, or
+        FILL_FIRST where it fills in a near-decomposable arm's polished branches at a degenerate pose).
     """
 
     ref: np.ndarray | None
@@ -53,6 +55,7 @@ class BranchSearch:
     attempts: int
     patience: int
     starts: int
+    first: int = SPREAD_FIRST
 
 
 @dataclass
@@ -220,7 +223,7 @@ def spread(instance, problem, search: BranchSearch) -> Found:
     Cranley-Patterson rotation: the same seed gives the same list). instance.spread_search runs LM
     descents from them in order in one compiled call, joints spanning a turn descended through their
     limits (spread_joints), keeping each success more than distinct_tol apart by branch from those
-    kept; it runs at least SPREAD_FIRST starts and stops as _kernels.multistart.spread_branches says
+    kept; it runs at least search.first starts and stops as _kernels.multistart.spread_branches says
     (SPREAD_SUCCESSES successes at least), or at `starts`. Warns when max_solutions cut the list, or
     when `starts` were run before the stopping rule was met (more may exist)."""
     robot = problem.robot
@@ -230,7 +233,7 @@ def spread(instance, problem, search: BranchSearch) -> Found:
     shift = np.random.default_rng(search.root).random(n)
     opened, same = spread_joints(robot)
     start = time.perf_counter()
-    ends, ran, total, late = instance.spread_search(problem, unit, shift, min(starts, SPREAD_FIRST), opened, same,
+    ends, ran, total, late = instance.spread_search(problem, unit, shift, min(starts, search.first), opened, same,
                                                     float(search.distinct_tol), SPREAD_SUCCESSES)
     elapsed = time.perf_counter() - start
     warning = None
