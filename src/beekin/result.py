@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import enum
 from dataclasses import MISSING, dataclass, field, fields
-from typing import Any, Mapping, NamedTuple
+from typing import Any, Mapping
 
 import numpy as np
 
@@ -80,23 +80,6 @@ class IKResult:
         object.__setattr__(obj, "__dict__", fields)  # the dict becomes the instance's own
         return obj
 
-    @classmethod
-    def _from_row(cls, shared: "RowShared", q: np.ndarray, fun: float, position_error: float,
-                  orientation_error: float | None, success: bool, status: Status) -> "IKResult":
-        """An IKResult of one row of a compiled call that answered many at once (a closed form's
-        branches): the row's own fields set, the fields every row shares derived from `shared` on
-        first read (_SharedField), so listing 16 branches builds 7 dict entries each, not 20."""
-        obj = object.__new__(cls)
-        d = obj.__dict__  # (set one key at a time: measured faster than a literal or an update)
-        d["q"] = q
-        d["fun"] = fun
-        d["position_error"] = position_error
-        d["orientation_error"] = orientation_error
-        d["success"] = success
-        d["status"] = status
-        d["_shared"] = shared
-        return obj
-
     def to_dict(self, *, history: bool = False) -> dict[str, Any]:
         """A JSON-ready dict (q in radians / metres)."""
         out: dict[str, Any] = {
@@ -128,27 +111,9 @@ class IKResult:
 REACHED = "target reached within the tolerance"
 
 
-class RowShared(NamedTuple):
-    """What the IKResults of one compiled call's rows share (IKResult._from_row): time_s [s] (the
-    call's time shared out), robot name, tol [m], rot_tol [rad], joint_names, params (each result
-    gets its own copy), solver name, nfev and nit per row, and `missed`, the start of the message of
-    a row that misses a tolerance."""
-
-    time_s: float
-    robot: str
-    tol: float
-    rot_tol: float | None
-    joint_names: tuple
-    params: Mapping[str, Any]
-    solver: str
-    nfev: int
-    nit: int
-    missed: str
-
-
 class _SharedField:
-    """A field of an IKResult built by _from_row, derived on first read with the others of its kind
-    from the instance's RowShared and its own errors (a non-data descriptor: the instance's __dict__
+    """A field of an IKResult built by results_of_shared_rows, derived on first read with the others of its kind
+    from the instance's shared tuple (results_of_shared_rows) and its own errors (a non-data descriptor: the instance's __dict__
     answers every later read, and a result built with every field never reaches it). On the class,
     and for a result built without the field, it gives the field's dataclass default."""
 
@@ -165,11 +130,11 @@ class _SharedField:
             if self.default is MISSING:
                 raise AttributeError(self.name)
             return self.default
+        time_s, robot, tol, rot_tol, joint_names, params, solver, nfev, nit, missed = shared
         pe, re = d["position_error"], d["orientation_error"]
-        message = REACHED if d["success"] else f"{shared.missed}: position error {pe:.3g} m, orientation error {re:.3g} rad"
-        d.update(time_s=shared.time_s, robot=shared.robot, tol=shared.tol, rot_tol=shared.rot_tol, message=message,
-                 joint_names=shared.joint_names, params=dict(shared.params), history=np.array([d["fun"]]),
-                 solver=shared.solver, nfev=shared.nfev, nit=shared.nit)
+        message = REACHED if d["success"] else f"{missed}: position error {pe:.3g} m, orientation error {re:.3g} rad"
+        d.update(time_s=time_s, robot=robot, tol=tol, rot_tol=rot_tol, message=message, joint_names=joint_names,
+                 params=dict(params), history=np.array([d["fun"]]), solver=solver, nfev=nfev, nit=nit)
         del d["_shared"]
         return d[self.name]
 
@@ -197,3 +162,33 @@ def table_row(table, i: int, nfev: int, time_s: float, missed: str) -> IKResult:
                     Status.CONVERGED if ok else Status.MAX_ITERATIONS, REACHED if ok else f"{missed}: {errors}",
                     int(nfev), 0, float(time_s), table.solver, {}, np.empty(0), table.robot,
                     min_clearance=clear, collision_free=free)
+
+
+def results_of_shared_rows(shared: tuple, qs: np.ndarray, values: list, tol: float,
+                           rot_tol: float) -> list[IKResult]:
+    """IKResults of the rows of one compiled call that answered many at once (a closed form's
+    branches). shared: what they share, (time_s [s] (the call's time shared out), robot name,
+    tol [m], rot_tol [rad], joint_names, params (each result gets its own copy), solver name,
+    nfev, nit, missed: the start of the message of a row that misses a tolerance). Row i's q is qs[i] (k, n) (a view, kept), its position error [m], orientation error
+    [rad] and objective values[i] (pe, re, fun), success and status from tol [m] and rot_tol [rad];
+    the fields every row shares derived from `shared` on first read (_SharedField), so listing 16
+    branches builds 7 dict entries each, not 20."""
+    new = object.__new__
+    out = []
+    append = out.append
+    for q, (pe, re, f) in zip(qs, values):
+        ok = pe <= tol and re <= rot_tol
+        r = new(IKResult)
+        d = r.__dict__  # (set one key at a time: measured faster than a literal or an update)
+        d["q"] = q
+        d["fun"] = f
+        d["position_error"] = pe
+        d["orientation_error"] = re
+        d["success"] = ok
+        d["status"] = _CONVERGED if ok else _MISSED
+        d["_shared"] = shared
+        append(r)
+    return out
+
+
+_CONVERGED, _MISSED = Status.CONVERGED, Status.MAX_ITERATIONS

@@ -29,7 +29,7 @@ from ..exceptions import InvalidInputError
 from ..kinematics.decompose import (NEAR_ANGLE_TOL, NEAR_LENGTH_TOL, decompose, invert_pose, nearest_copies,
                                     turn_copies, turn_joints)
 from ..problem import robot_data
-from ..result import REACHED, IKResult, RowShared, Status
+from ..result import REACHED, IKResult, Status, results_of_shared_rows
 from ..robot.library import load_robot
 from .base import Solver, get_solver, register
 from .branches import Found, cap_warning, checked, first_answer, order
@@ -152,19 +152,13 @@ ROWS_SHAPE = (MAX_BRANCHES, ROW_WIDTH)  # the entry kernel's output table for on
 def results_of_rows(rows: np.ndarray, k: int, elapsed: float, robot_name: str, tol: float,
                     rot_tol: float, joint_names: tuple = (), params: dict | None = None) -> list[IKResult]:
     """IKResults of solve_all from the first k >= 1 of the entry kernel's rows (ROWS_SHAPE) (mode 1):
-    one per branch, the elapsed time [s] shared out (IKResult._from_row: the fields every branch
+    one per branch, the elapsed time [s] shared out (results_of_shared_rows: the fields every branch
     shares derived on first read); nothing re-solved or re-checked (rows is kept: each q is a view
     of its row, and the caller hands over rows no one else writes). params: what each result's
     params lists (default the analytic solver's defaults)."""
-    shared = RowShared(elapsed / k, robot_name, tol, rot_tol, joint_names,
-                       _DEFAULT_PARAMS if params is None else params, "analytic", 1, 1, _MISSES)
-    row = IKResult._from_row
-    out = []
-    append = out.append
-    for q, (pe, re, f) in zip(rows[:k, :N], rows[:k, COL_POS:COL_FUN + 1].tolist()):
-        ok = pe <= tol and re <= rot_tol
-        append(row(shared, q, f, pe, re, ok, _CONVERGED if ok else _MISSED))
-    return out
+    shared = (elapsed / k, robot_name, tol, rot_tol, joint_names, _DEFAULT_PARAMS if params is None else params,
+              "analytic", 1, 1, _MISSES)
+    return results_of_shared_rows(shared, rows[:k, :N], rows[:k, COL_POS:COL_FUN + 1].tolist(), tol, rot_tol)
 
 
 @dataclass(frozen=True)
