@@ -60,7 +60,7 @@ PARAMETER_RANGES = {  # solver -> its --param names and ranges (checked against 
         'sn [2, 100000]', 'np [1, 100000]', 'mcn [1, 1e+07]', 'limit [0, 1e+07]', 'stop_tol [0, 1000000]',
         'max_nfev [1, 1e+10]',
     ),
-    'analytic': (),
+    'analytic': ('near_length_tol [0, 0.1]', 'near_angle_tol [0, 0.2]'),
     'ga': (
         'pop_size [2, 100000]', 'generations [1, 1e+07]', 'p_cross [0, 1]', 'eta_c [0, 1000]', 'p_mut [0, 1]',
         'eta_m [0, 1000]', 'max_nfev [1, 1e+10]', 'stop_tol [0, 1000000]',
