@@ -214,9 +214,36 @@ def _weights(robot, weights) -> np.ndarray:
 
 
 # -------------------------------------------------------------------------------- the layers
+@dataclass(frozen=True, eq=False)
+class Layers:
+    """Every solution of m poses, stacked: q (K, n) [rad or m], pose i's rows q[start[i]:start[i + 1]]
+    (start (m + 1,) int64); layers[i] is that (k_i, n) view, len(layers) is m."""
+
+    q: np.ndarray
+    start: np.ndarray
+
+    @classmethod
+    def of(cls, per_pose: list, n: int) -> "Layers":
+        """From one (k_i, n) array per pose."""
+        counts = np.array([len(x) for x in per_pose], dtype=np.int64)
+        q = np.concatenate([np.asarray(x, dtype=float).reshape(-1, n) for x in per_pose]) if per_pose else np.empty((0, n))
+        return cls(q, np.concatenate([[0], np.cumsum(counts)]).astype(np.int64))
+
+    @property
+    def counts(self) -> np.ndarray:
+        """(m,) int64, the solutions of each pose."""
+        return np.diff(self.start)
+
+    def __len__(self) -> int:
+        return len(self.start) - 1
+
+    def __getitem__(self, i: int) -> np.ndarray:
+        return self.q[self.start[i]:self.start[i + 1]]
+
+
 def solution_layers(ik, positions: np.ndarray, rotations: np.ndarray | None, *, free_joint=None, samples: int = 32,
-                    seed=0, q0=None) -> tuple[list, str]:
-    """Every solution of every pose -> (one (k_i, n) array [rad or m] per pose, where from): the
+                    seed=0, q0=None) -> tuple[Layers, str]:
+    """Every solution of every pose -> (Layers, where from): the
     closed form's branches in one compiled call where the arm has one (a full pose, no collision
     checks), a 7-joint arm's self-motion sampled on joint `free_joint`'s grid of `samples` values,
     or solve_all's searches; only solutions meeting the IK's tolerances are kept. A redundant arm's
@@ -235,8 +262,7 @@ def solution_layers(ik, positions: np.ndarray, rotations: np.ndarray | None, *, 
             if template.checks_collisions:  # a solution that collides is no node
                 ok &= template.min_clearances(q) >= template.record.collision.margin
             row, q = row[ok], q[ok]
-            cuts = np.searchsorted(row, np.arange(1, len(positions)))
-            return np.split(q, cuts), "closed form" + (", colliding solutions left out" if template.checks_collisions
+            return Layers(q, np.searchsorted(row, np.arange(len(positions) + 1)).astype(np.int64)), "closed form" + (", colliding solutions left out" if template.checks_collisions
                                                        else "")
     options = {"seed": seed}
     if template.checks_collisions:
@@ -258,7 +284,7 @@ def solution_layers(ik, positions: np.ndarray, rotations: np.ndarray | None, *, 
     if robot.dof > (6 if rotations is not None else 3) and len(positions) > 1:
         layers = _with_tracks(ik, positions, rotations, layers, q0, seed)
         where += f" and {TRACKS} warm-started tracks"
-    return layers, where
+    return Layers.of(layers, robot.dof), where
 
 
 def swept_solutions(ik, position: np.ndarray, rotation: np.ndarray, free_joint: int, samples: int, seed=0) -> list:
@@ -524,11 +550,11 @@ def joined_closed_form(ik, positions, rotations, edges: list, depth: int) -> np.
         rots = np.einsum("eij,ekjl->ekil", rotations[i], turned.reshape(len(edges), count, 3, 3)).reshape(-1, 3, 3)
     every, _ = solution_layers(ik, np.ascontiguousarray(pts), None if rots is None else np.ascontiguousarray(rots))
     E, n = len(edges), robot.dof
-    sizes = np.array([len(x) for x in every]).reshape(E, count)
+    sizes = every.counts.reshape(E, count)
     width = max(int(sizes.max()), 1)
     padded = np.full((E * count, width, n), np.nan)
-    for r, x in enumerate(every):
-        padded[r, :len(x)] = x
+    owner = np.repeat(np.arange(E * count), every.counts)  # each solution's sub-pose, and its place in it
+    padded[owner, np.arange(len(every.q)) - every.start[owner]] = every.q
     padded = padded.reshape(E, count, width, n)
     qa = np.array([e[2] for e in edges], dtype=float)
     qb = np.array([e[3] for e in edges], dtype=float)
@@ -657,9 +683,11 @@ def _plan_piece(ik, positions, rotations, start_q, held, bounds, q0_bound, w, *,
     m, n = len(positions), robot.dof
     per_pose, where = solution_layers(ik, positions, rotations, free_joint=free_joint, samples=samples, seed=seed,
                                       q0=start_q if held is None else held)
-    if held is not None:
-        per_pose[0] = np.asarray(held, dtype=float)[None, :]
-    counts = np.array([len(x) for x in per_pose])
+    counts = per_pose.counts
+    bases = per_pose.q
+    if held is not None:  # pose 0's one node: the held configuration
+        bases = np.concatenate([np.asarray(held, dtype=float)[None, :], bases[counts[0]:]])
+        counts[0] = 1
     layers = [int(i) for i in np.flatnonzero(counts > 0)]
     unreachable = tuple(int(i) for i in np.flatnonzero(counts == 0))
     q = np.full((m, n), np.nan)
@@ -668,7 +696,6 @@ def _plan_piece(ik, positions, rotations, start_q, held, bounds, q0_bound, w, *,
     node_counts = np.zeros(m, dtype=np.int64)
     step_bound = None
     if layers:
-        bases = np.concatenate([per_pose[i] for i in range(m)])
         base_start = np.concatenate([[0], np.cumsum(counts)])
         nodes = _expand(robot, bases, base_start)
         if held is not None:  # the held configuration itself, not its 2 pi copies
@@ -696,14 +723,16 @@ def _plan_piece(ik, positions, rotations, start_q, held, bounds, q0_bound, w, *,
             if check_depth > 0 and plans <= MAX_REPLANS:
                 offset = start_q is not None
                 keys, edges = [], []
-                for s in range(1, len(layers)):
+                d = np.abs(_actual(robot, chosen_q[1:] - chosen_q[:-1]))  # (steps, n)
+                bounded = step_bound is not None
+                over = (d > step_bound[offset:offset + len(d)]).any(axis=1) if bounded else np.zeros(len(d), bool)
+                for s in (np.flatnonzero(~over) + 1).tolist():  # (a step over its bound is a switch already)
                     key = (s, int(chosen_base[s - 1]), int(chosen_base[s]))
-                    bound = None if step_bound is None else step_bound[s - 1 + offset]
-                    d = np.abs(_actual(robot, chosen_q[s] - chosen_q[s - 1]))
-                    if (bound is not None and np.any(d > bound)) or key in verdicts:
-                        continue  # a switch already, or checked
+                    if key in verdicts:
+                        continue  # checked
                     keys.append(key)
-                    edges.append((layers[s - 1], layers[s], chosen_q[s - 1], chosen_q[s], bound))
+                    edges.append((layers[s - 1], layers[s], chosen_q[s - 1], chosen_q[s],
+                                  step_bound[s - 1 + offset] if bounded else None))
                 if edges and where.startswith("closed form"):
                     found = joined_closed_form(ik, positions, rotations, edges, int(check_depth))
                 else:
@@ -734,14 +763,19 @@ def _plan_piece(ik, positions, rotations, start_q, held, bounds, q0_bound, w, *,
             over = np.flatnonzero(d > step_bound[0]) if step_bound is not None else np.array([], dtype=int)
             if over.size:
                 switches.append(Switch(layers[0], tuple(int(x) for x in over), float(d.max()), "bound"))
-        for s in range(1, len(layers)):
-            d = np.abs(q[layers[s]] - q[layers[s - 1]])
-            over = (np.flatnonzero(d > step_bound[s - 1 + offset]) if step_bound is not None
-                    else np.array([], dtype=int))
-            if over.size:
-                switches.append(Switch(layers[s], tuple(int(x) for x in over), float(d.max()), "bound"))
-            elif verdicts.get((s, int(chosen_base[s - 1]), int(chosen_base[s]))) is False:
-                switches.append(Switch(layers[s], (), float(d.max()), "not continuous"))
+        path = q[layers]
+        d = np.abs(path[1:] - path[:-1])  # (steps, n)
+        over = d > step_bound[offset:offset + len(d)] if step_bound is not None else np.zeros(d.shape, bool)
+        broken = np.zeros(len(d), dtype=bool)  # steps whose chosen pair was found not continuous
+        for (s, a, b), verdict in verdicts.items():
+            if not verdict and chosen_base[s - 1] == a and chosen_base[s] == b:
+                broken[s - 1] = True
+        for s in (np.flatnonzero(over.any(axis=1) | broken) + 1).tolist():
+            if over[s - 1].any():
+                switches.append(Switch(layers[s], tuple(int(x) for x in np.flatnonzero(over[s - 1])),
+                                       float(d[s - 1].max()), "bound"))
+            else:
+                switches.append(Switch(layers[s], (), float(d[s - 1].max()), "not continuous"))
     return q, switches, unreachable, node_counts, checked, rejected_count, plans, where
 
 

@@ -73,6 +73,7 @@ def programme(bases, base_start, layers, kmin, kcount, block, turn, wrap, cont, 
         cost = np.empty((A, Bn))
         over = np.zeros((A, Bn), np.bool_)
         shift = np.zeros((A, Bn, max(t, 1)), np.int64)
+        same = np.zeros((A, Bn), np.bool_)
         for a in range(A):
             for b in range(Bn):
                 total = 0.0
@@ -93,6 +94,14 @@ def programme(bases, base_start, layers, kmin, kcount, block, turn, wrap, cont, 
                         flag = True
                 cost[a, b] = total
                 over[a, b] = flag
+                # copy c of b continues copy c of a (the same node number in its base) where both
+                # bases have the same copy grid and the step shifts no turn joint's offset
+                aligned = True
+                for u in range(t):
+                    if (kcount[bp0 + a, u] != kcount[bc0 + b, u]
+                            or kmin[bc0 + b, u] + shift[a, b, u] != kmin[bp0 + a, u]):
+                        aligned = False
+                same[a, b] = aligned
         rejected = np.zeros((A, Bn), np.bool_)
         for r in range(rej_step.shape[0]):
             if rej_step[r] == step:
@@ -101,23 +110,34 @@ def programme(bases, base_start, layers, kmin, kcount, block, turn, wrap, cont, 
         Ns = block[bc0 + Bn] - clo
         S_new = np.full(Ns, np.inf)
         C_new = np.full(Ns, np.inf)
-        for b in range(Bn):
+        for b in range(Bn):  # every node's best continuation, the bases before taken in order (ties: the first)
             g = bc0 + b
-            for u in range(t):
-                offsets[u] = kmin[g, u]
-            for c in range(block[g + 1] - block[g]):
-                if c > 0:  # the next copy: offsets counted up, the last turn joint fastest
-                    for u in range(t - 1, -1, -1):
-                        offsets[u] += 1
-                        if offsets[u] < kmin[g, u] + kcount[g, u]:
-                            break
-                        offsets[u] = kmin[g, u]
-                s = block[g] + c - clo
-                best_s = np.inf
-                best_c = np.inf
-                best_p = -1
-                for a in range(A):
-                    ga = bp0 + a
+            s0 = block[g] - clo
+            copies = block[g + 1] - block[g]
+            for a in range(A):
+                ga = bp0 + a
+                p0 = block[ga] - plo
+                step_s = 1.0 if over[a, b] else 0.0
+                step_c = cost[a, b]
+                if same[a, b]:  # copy c continues copy c
+                    for c in range(copies):
+                        cand_s = S[p0 + c] + step_s
+                        cand_c = C[p0 + c] + step_c
+                        s = s0 + c
+                        if cand_s < S_new[s] or (cand_s == S_new[s] and cand_c < C_new[s]):
+                            S_new[s] = cand_s
+                            C_new[s] = cand_c
+                            back[clo + s] = block[ga] + c
+                    continue
+                for u in range(t):
+                    offsets[u] = kmin[g, u]
+                for c in range(copies):
+                    if c > 0:  # the next copy: offsets counted up, the last turn joint fastest
+                        for u in range(t - 1, -1, -1):
+                            offsets[u] += 1
+                            if offsets[u] < kmin[g, u] + kcount[g, u]:
+                                break
+                            offsets[u] = kmin[g, u]
                     index = block[ga]
                     stride = 1
                     ok = True
@@ -130,16 +150,13 @@ def programme(bases, base_start, layers, kmin, kcount, block, turn, wrap, cont, 
                         stride *= kcount[ga, u]
                     if not ok:
                         continue
-                    p = index - plo
-                    cand_s = S[p] + (1.0 if over[a, b] else 0.0)
-                    cand_c = C[p] + cost[a, b]
-                    if cand_s < best_s or (cand_s == best_s and cand_c < best_c):
-                        best_s = cand_s
-                        best_c = cand_c
-                        best_p = index
-                S_new[s] = best_s
-                C_new[s] = best_c
-                back[clo + s] = best_p
+                    cand_s = S[index - plo] + step_s
+                    cand_c = C[index - plo] + step_c
+                    s = s0 + c
+                    if cand_s < S_new[s] or (cand_s == S_new[s] and cand_c < C_new[s]):
+                        S_new[s] = cand_s
+                        C_new[s] = cand_c
+                        back[clo + s] = index
         least = np.inf
         for p in range(S.shape[0]):
             if S[p] < least:
