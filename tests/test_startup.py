@@ -96,9 +96,8 @@ def test_the_installed_command_starts_without_numba(argv):
             f"    try: main({argv!r})\n"
             "    except SystemExit: pass")
     imported = _fresh(code)
-    assert "numba" not in imported and "beekin.solvers" not in imported, imported
-    if argv != ["robots"]:  # (the zoo's iiwa14 builds its joint origins with scipy's Rotation)
-        assert "scipy" not in imported and "numpy" not in imported, imported
+    for module in ("numba", "beekin.solvers", "scipy", "numpy"):  # (the robots listing builds no robot)
+        assert module not in imported, imported
 
 
 # ------------------------------------------------------------------ beekin compile, the first-compile notice

@@ -69,6 +69,16 @@ def test_every_model_cites_a_source_and_its_poses_lie_within_limits(name):
         assert within_limits(robot, q)
 
 
+def test_the_listing_catalogue_is_what_each_builder_makes():
+    """`beekin robots` prints the catalogue without building the robots: every entry must be its robot's."""
+    from beekin.robot.catalogue import ZOO as LISTED, zoo_names
+
+    assert zoo_names() == beekin.robot_names() == sorted(ZOO)
+    for name, entry in LISTED.items():
+        robot = beekin.load_robot(name)
+        assert (entry.dof, entry.convention, entry.source) == (robot.dof, robot.convention, robot.source), name
+
+
 def test_stanford_has_its_prismatic_joint():
     robot = beekin.load_robot("stanford")
     assert robot.joint_types.tolist() == [0, 0, 1, 0, 0, 0]

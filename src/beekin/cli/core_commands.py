@@ -119,12 +119,6 @@ def orientation_from_args(args: argparse.Namespace):
 
 
 def cmd_robots(args: argparse.Namespace) -> int:
-    from rich.table import Table
-
-    from ..robot.library import load_robot, robot_names
-
-    from .output import console, text
-
     if args.show:
         robot = robot_from_args(args, "show")
         if args.json:
@@ -134,15 +128,22 @@ def cmd_robots(args: argparse.Namespace) -> int:
 
         return show_robot(robot, args.show)
     if args.json:
+        from ..robot.library import load_robot, robot_names
+
         print_json([{**robot_json(load_robot(name)), "name": name} for name in robot_names()])
         return 0
+
+    from rich.table import Table
+
+    from ..robot.catalogue import ZOO, zoo_names  # the listing builds no robot (no numpy, no scipy)
+    from .output import console, text
 
     table = Table(title="built-in robots")
     for column in ("name", "dof", "convention", "source"):
         table.add_column(column)
-    for name in robot_names():
-        robot = load_robot(name)
-        table.add_row(text(name), str(robot.dof), robot.convention, text(robot.source))
+    for name in zoo_names():
+        entry = ZOO[name]
+        table.add_row(text(name), str(entry.dof), entry.convention, text(entry.source))
     console().print(table)
     return 0
 

@@ -1,12 +1,45 @@
 """Robot models: the frozen `Robot`, D-H construction, robot files (D-H tables, URDF, xacro, MJCF,
-SDF) and the built-in library."""
+SDF) and the built-in library.
 
-from .library import load_robot, robot_names
-from .model import PRISMATIC, REVOLUTE, Robot, from_dh
-from .dh_file import load_dh_file
-from .urdf import ChainJoint, from_chain, load_urdf, load_urdf_string
-from .mjcf import load_mjcf
-from .sdf import load_sdf
+The public names are imported from their modules on first use (PEP 562), so that a module of this
+package that needs no numpy (``catalogue``, what `beekin robots` lists) is imported without it."""
+
+from __future__ import annotations
+
+import importlib
+from typing import TYPE_CHECKING
+
+_EXPORTS = {
+    "Robot": "model", "from_dh": "model", "REVOLUTE": "model", "PRISMATIC": "model",
+    "load_robot": "library", "robot_names": "library",
+    "load_dh_file": "dh_file",
+    "load_urdf": "urdf", "load_urdf_string": "urdf", "from_chain": "urdf", "ChainJoint": "urdf",
+    "load_mjcf": "mjcf",
+    "load_sdf": "sdf",
+}
 
 __all__ = ["Robot", "from_dh", "load_robot", "robot_names", "REVOLUTE", "PRISMATIC", "load_dh_file", "load_urdf",
            "load_urdf_string", "load_mjcf", "load_sdf", "from_chain", "ChainJoint"]
+
+
+def __getattr__(name: str):
+    """A public name, imported from its module on first use and kept in this package afterwards."""
+    module = _EXPORTS.get(name)
+    if module is None:
+        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+    value = getattr(importlib.import_module(f"{__name__}.{module}"), name)
+    globals()[name] = value
+    return value
+
+
+def __dir__() -> list[str]:
+    return sorted(set(globals()) | set(__all__))
+
+
+if TYPE_CHECKING:  # what static tools see: the same names, imported eagerly
+    from .dh_file import load_dh_file
+    from .library import load_robot, robot_names
+    from .mjcf import load_mjcf
+    from .model import PRISMATIC, REVOLUTE, Robot, from_dh
+    from .sdf import load_sdf
+    from .urdf import ChainJoint, from_chain, load_urdf, load_urdf_string

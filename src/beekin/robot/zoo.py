@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from .catalogue import ZOO
 from .registry import register
 from .model import Robot, from_dh
 from .transforms import rot_z, trans
@@ -40,10 +41,7 @@ def puma560() -> Robot:
         limits=limits,
         name="puma560",
         named_poses={"zero": np.zeros(6)},
-        source=(
-            "T. Cavdar, M. M. R. Alavi Milani, 'A New Heuristic Approach for Inverse Kinematics of Robot "
-            "Arms', Table 1 (after J. J. Craig, Introduction to Robotics, PUMA 560, modified D-H)"
-        ),
+        source=ZOO["puma560"].source,
     )
 
 
@@ -67,11 +65,7 @@ def puma560_corke() -> Robot:
             "qs": np.array([0, 0, -_PI / 2, 0, 0, 0]),
             "qn": np.array([0, _PI / 4, -_PI, 0, _PI / 4, 0]),
         },
-        source=(
-            "P. Corke, Robotics Toolbox for Python 1.5.0, roboticstoolbox.models.DH.Puma560 (after "
-            "P. Corke & B. Armstrong-Helouvry, 'A search for consensus among model parameters reported "
-            "for the PUMA 560 robot', ICRA 1994); shoulder 26.45 in above the mounting surface"
-        ),
+        source=ZOO["puma560_corke"].source,
     )
 
 
@@ -94,11 +88,7 @@ def stanford() -> Robot:
         rows, convention="standard", joint_types=["r", "r", "p", "r", "r", "r"], limits=limits,
         name="stanford",
         named_poses={"home": np.array([0, 0, 12 * _INCH, 0, 0, 0])},  # toolbox qz with joint 3 at its lower limit
-        source=(
-            "Robotics Toolbox for Python 1.5.0, roboticstoolbox.models.DH.Stanford (after R. Paul, "
-            "'Modelling, trajectory calculation and servoing of a computer controlled arm', Stanford "
-            "AIM-177, 1972, Fig. 2.3); prismatic joint 3 range 12-50 in"
-        ),
+        source=ZOO["stanford"].source,
     )
 
 
@@ -113,11 +103,7 @@ def ur5() -> Robot:
     return from_dh(
         rows, convention="standard", limits=limits, name="ur5",
         named_poses={"qz": np.zeros(6), "qr": np.array([180, 0, 0, 0, 90, 0]) * _DEG},
-        source=(
-            "Robotics Toolbox for Python 1.5.0, roboticstoolbox.models.DH.UR5 (Universal Robots, "
-            "'Parameters for calculations of kinematics and dynamics'); limits +-360 deg from the UR5 "
-            "data sheet (the toolbox model has none)"
-        ),
+        source=ZOO["ur5"].source,
     )
 
 
@@ -142,10 +128,7 @@ def panda() -> Robot:
     return from_dh(
         rows, convention="modified", limits=limits, tool=tool, name="panda",
         named_poses={"qr": np.array([0, -0.3, 0, -2.2, 0, 2.0, _PI / 4])},  # the toolbox qz violates joints 4, 6 limits
-        source=(
-            "Robotics Toolbox for Python 1.5.0, roboticstoolbox.models.DH.Panda (Franka Emika, "
-            "https://frankaemika.github.io/docs/control_parameters.html); tool = TransZ(0.103) RotZ(-pi/4)"
-        ),
+        source=ZOO["panda"].source,
     )
 
 
@@ -167,10 +150,7 @@ def iiwa14() -> Robot:
     return from_chain(
         chain, name="iiwa14",
         named_poses={"qz": np.zeros(7), "qr": np.array([0, -0.3, 0, -1.9, 0, 1.5, _PI / 4])},
-        source=(
-            "ROS-Industrial kuka_experimental, kuka_lbr_iiwa_support/urdf/lbr_iiwa_14_r820_macro.xacro "
-            "(as in rtb-data; roboticstoolbox.models.URDF.LBR, whose qr pose is used), chain base_link -> tool0"
-        ),
+        source=ZOO["iiwa14"].source,
     )
 
 
