@@ -137,8 +137,8 @@ def test_compile_lists_its_kinds_and_refuses_an_unknown_one():
 
 
 def test_a_solve_on_a_warm_cache_counts_no_compile():
-    """The object-mode block of the clock kernel is compiled whenever a kernel calling it is loaded:
-    it is not counted, so a warm `beekin solve` prints no notice."""
+    """A solve whose kernels are all in numba's cache compiles nothing (the object-mode clock, used only
+    where the C library has no clock_gettime, is not counted), so a warm `beekin solve` prints no notice."""
     code = ("from beekin._kernels.compiling import CompileCounter\nimport beekin\n"
             "with CompileCounter() as counter:\n"
             "    beekin.IK('puma560').solve([0.45, 0.15, 0.35], seed=1)\n"

@@ -2,7 +2,7 @@
 
 numba's ``numba:compile`` event starts only when a function is not in the cache, just before it is
 compiled (a cached kernel is loaded without it; object-mode blocks, compiled whenever their kernel is
-loaded, are left out). :func:`on_first_compile` calls a function once, at the
+loaded, are left out: the clock's, where the C library has no clock_gettime). :func:`on_first_compile` calls a function once, at the
 first such compile of one of beekin's kernels (the ``beekin`` command prints its one-line notice
 then); :class:`CompileCounter` counts the kernels compiled while it is installed (``beekin compile``).
 No kernel is compiled, loaded or changed here.
@@ -19,8 +19,9 @@ _PREFIX = "beekin._kernels"
 
 
 def _is_ours(ev) -> bool:
-    """A compile of one of beekin's kernels; not an object-mode block (`clock.now`'s), which numba
-    compiles in every process when a kernel that calls it is loaded from the cache (it is never cached)."""
+    """A compile of one of beekin's kernels; not an object-mode block (`clock.now`'s where the C library
+    has no clock_gettime), which numba compiles in every process that runs a kernel calling it (it is
+    never cached)."""
     dispatcher = ev.data.get("dispatcher") if isinstance(ev.data, dict) else None
     if isinstance(dispatcher, LiftedCode):
         return False

@@ -4,7 +4,8 @@ status is 128 + the signal's number (130, 143, 129).
 
 A signal is turned into an exception (KeyboardInterrupt, or its subclass :class:`Terminated`) only in
 plain Python code. Compiled kernels call back into Python now and then (numba unpickling a
-constant, an object-mode clock read; the compiler its ctypes callbacks): an exception raised there
+constant, an object-mode clock read where the C library has no clock_gettime; the compiler its
+ctypes callbacks): an exception raised there
 comes out of the compiled call as numba's ``SystemError: ... returned a result with an exception
 set``, or is lost. So while the signal arrives in
 such a callback it is held and delivered again every few milliseconds, until it lands in Python code
