@@ -81,6 +81,8 @@ def main() -> None:
     load = os.getloadavg()
     print(f"median of {runs} fresh processes, Python {sys.version.split()[0]}, "
           f"load average {load[0]:.2f} {load[1]:.2f} {load[2]:.2f}")
+    where = _run([py, "-c", "import beekin; print(beekin.__file__)"]).stdout.strip()
+    print(f"beekin from {where} (the children inherit PYTHONPATH)")
     with tempfile.TemporaryDirectory() as folder:
         Path(folder, "floor_kernel.py").write_text(FLOOR_MODULE)
         floor_call = [py, "-c", FLOOR_CALL.format(folder=folder)]
@@ -99,6 +101,7 @@ def main() -> None:
         ]
     for label, seconds in rows:
         print(f"{label:54s} {seconds:6.3f} s")
+    print(f"load average at the end {' '.join(f'{x:.2f}' for x in os.getloadavg())}")
     for argv in (["--help"], ["robots"]):
         done = _run([py, "-c", IMPORTS_NUMBA.format(argv=argv)])
         print(f"beekin {' '.join(argv)} imports numba: {done.stdout.strip().splitlines()[-1]}")

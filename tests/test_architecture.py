@@ -129,7 +129,10 @@ def test_numba_only_in_kernels_and_kernels_import_only_themselves():
         if not in_kernels:
             assert "numba" not in roots, f"{name} imports numba: compiled code belongs in beekin._kernels"
         else:
-            assert roots <= {"numba", "numpy", "math", "typing", "__future__", "time"}, (name, roots)
+            allowed = {"numba", "numpy", "math", "typing", "__future__", "time"}
+            if name == "beekin._kernels.clock":  # binds the C library's clock_gettime for compiled code
+                allowed |= {"ctypes", "llvmlite"}
+            assert roots <= allowed, (name, roots)
             assert all(m.startswith("beekin._kernels") for m in GRAPH[name]), (name, GRAPH[name])
 
 

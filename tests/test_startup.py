@@ -100,6 +100,29 @@ def test_the_installed_command_starts_without_numba(argv):
         assert module not in imported, imported
 
 
+def test_every_built_in_solver_module_registers_the_name_listed_for_it():
+    import importlib
+
+    from beekin.solvers import base
+
+    for name, module in base.BUILT_IN.items():
+        importlib.import_module(f"beekin.solvers.{module}")
+        assert base.REGISTRY[name].__module__ == f"beekin.solvers.{module}", name
+    assert set(base.REGISTRY) == set(base.BUILT_IN)
+    assert base.solver_names() == sorted(base.BUILT_IN)
+
+
+def test_a_hybrid_solve_imports_no_other_solver_and_no_closed_form():
+    code = ("import sys, beekin\nr = beekin.solve('puma560', [0.45, 0.15, 0.35], seed=1)\n"
+            "print(r.success, sorted(m for m in sys.modules if m.startswith('beekin.solvers.') or m in "
+            "('beekin._kernels.analytic', 'beekin._kernels.analytic_geo', 'beekin._kernels.swarm', 'asyncio')))")
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True, timeout=900)
+    success, imported = done.stdout.strip().splitlines()[-1].split(" ", 1)
+    assert success == "True"
+    assert eval(imported) == ["beekin.solvers.base", "beekin.solvers.branches", "beekin.solvers.hybrid",  # noqa: S307
+                              "beekin.solvers.parameters"], imported
+
+
 # ------------------------------------------------------------------ beekin compile, the first-compile notice
 def test_compile_fills_the_cache_and_the_notice_comes_once_before_a_compile(tmp_path):
     env = {**os.environ, "NUMBA_CACHE_DIR": str(tmp_path / "cache")}

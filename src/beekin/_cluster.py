@@ -14,7 +14,6 @@ has no timeout, and a task without workers is simply "no-worker", never an error
 
 from __future__ import annotations
 
-import asyncio
 import concurrent.futures
 import time
 from typing import Iterable, Iterator
@@ -47,6 +46,8 @@ async def _identity(address: str, timeout: float):
     """The identity dict of what answers at `address`. A tcp:// address is first reached with a
     plain connection within `timeout` s (OSError when nothing accepts); what accepts then has
     _HANDSHAKE_S s to answer as Dask (asyncio.TimeoutError when it does not)."""
+    import asyncio
+
     from distributed.comm import parse_address, parse_host_port
 
     scheme, location = parse_address(address)
@@ -64,6 +65,8 @@ async def _identity(address: str, timeout: float):
 
 def _ask_identity(address: str, timeout: float):
     """_identity, in a thread of its own (so this works inside a running event loop too)."""
+    import asyncio  # (imported here: asyncio costs every start-up of beekin some 0.02 s)
+
     pool = concurrent.futures.ThreadPoolExecutor(1, thread_name_prefix="beekin-dask-identity")
     try:
         return pool.submit(asyncio.run, _identity(address, timeout)).result(timeout + _HANDSHAKE_S + 1.0)
@@ -78,6 +81,8 @@ def connect(address, timeout: float = 5.0, *, what: str = "--scheduler"):
     if not isinstance(address, str):
         raise InvalidInputError(f"{what} must be an address tcp://HOST:PORT (a string); got {address!r}")
     require("distributed", f"{what}")
+    import asyncio
+
     from distributed import Client
 
     advice = ("start one with `dask scheduler` (and `dask worker ADDRESS`), or leave the scheduler out "

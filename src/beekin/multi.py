@@ -15,10 +15,8 @@ from . import _seeding, _validate
 from .exceptions import InvalidParameterError
 from .kinematics.decompose import turn_copies
 from .kinematics.fk import as_joint_vector
-from .solvers.analytic import results_of_rows
 from .solvers.base import get_solver
 from .solvers.branches import SPREAD_STARTS, BranchSearch, Found, cap_warning, with_q
-from .solvers.redundant import sweep
 
 
 def joint_distance(robot, a: np.ndarray, b: np.ndarray) -> np.ndarray:
@@ -110,6 +108,8 @@ def solutions(ik, position: np.ndarray, rotation: np.ndarray | None, x0=None, se
 
 def _listed(ik, found, max_solutions) -> Solutions:
     """The Solutions of Solver.branch_rows' (rows, k, elapsed [s]): every branch from one call."""
+    from .solvers.analytic import results_of_rows  # (imported here: a single solve needs no closed form)
+
     rows, k, elapsed = found
     robot = ik.robot
     warning = cap_warning(max_solutions, k)
@@ -170,6 +170,8 @@ def _swept(problem, free_joint, samples, seed, max_solutions) -> Solutions:
         raise InvalidParameterError("free_joint needs a full pose: give an orientation with the position")
     if problem.scene is not None or problem.self_collision:
         raise InvalidParameterError("free_joint does not check collisions: drop scene / self_collision")
+    from .solvers.redundant import sweep
+
     analytic = get_solver("analytic")()
     T = analytic.flange_pose(problem)
     start = time.perf_counter()

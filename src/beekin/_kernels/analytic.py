@@ -11,6 +11,8 @@ import math
 import numba as nb
 import numpy as np
 
+from .families import (FAMILY_SPHERICAL_TWO_INTERSECTING, FAMILY_SPHERICAL_TWO_PARALLEL,  # noqa: F401
+                       FAMILY_THREE_PARALLEL_TWO_INTERSECTING)
 from .fk import fk_pose_scalars
 from .jacobian import fk_jacobian_into
 from .lm import damped_solve
@@ -42,9 +44,6 @@ def _wrap_into(theta, low, high, mid):
 # world frame, with the points chosen where axes meet (beekin.kinematics.decompose builds them),
 # so that   R_0T = rot(h1, q1) ... rot(h6, q6) R_T0,   p_0T = p01 + R_01 p12 + ... + R_06 p6T.
 
-FAMILY_SPHERICAL_TWO_PARALLEL = 1  # axes 4, 5, 6 meet; axes 2, 3 parallel (PUMA, KUKA KR, ABB IRB)
-FAMILY_SPHERICAL_TWO_INTERSECTING = 2  # axes 4, 5, 6 meet; axes 1, 2 meet (Stanford-like, revolute)
-FAMILY_THREE_PARALLEL_TWO_INTERSECTING = 3  # axes 2, 3, 4 parallel; axes 5, 6 meet (UR family)
 MAX_BRANCHES = 8
 
 

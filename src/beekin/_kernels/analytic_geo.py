@@ -18,11 +18,10 @@ import numba as nb
 import numpy as np
 
 from .analytic import POLISH_WORK, _check_branch, _elbow_branches, _matvec, _perp_unit, _row, _set6, _spherical_wrist
+from .families import FAMILY_SPHERICAL, FAMILY_THREE_PARALLEL, FAMILY_TWO_INTERSECTING_SEARCH  # noqa: F401
 from .newton import newton_pose
 from .subproblems import add, dot, rotate, scale, sp1, sp5, sp6, sub
 
-FAMILY_SPHERICAL = 4  # axes 4, 5, 6 meet; axes 1, 2, 3 general (SP5)
-FAMILY_THREE_PARALLEL = 5  # axes 2, 3, 4 parallel; axes 5, 6 do not meet (SP6)
 
 
 @nb.njit(cache=True, nogil=True, inline="always")
@@ -86,7 +85,6 @@ def geo_ik_kernel(family, H, P, signs, rt0, target, lower, upper, pre, tip, join
 # point), every sign change of e is refined by the Illinois method, and (q5, q6) follow by SP1.
 # A tangential zero of e (a pose on a boundary) without a sign change can be missed.
 
-FAMILY_TWO_INTERSECTING_SEARCH = 6  # axes 5, 6 meet; nothing else: 1-D search over q4
 SEARCH_GRID = 128  # q4 grid points over one turn
 MAX_SEARCH_BRANCHES = 16
 

@@ -29,9 +29,9 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
-from .._kernels.analytic import (FAMILY_SPHERICAL_TWO_INTERSECTING, FAMILY_SPHERICAL_TWO_PARALLEL,
-                                 FAMILY_THREE_PARALLEL_TWO_INTERSECTING)
-from .._kernels.analytic_geo import FAMILY_SPHERICAL, FAMILY_THREE_PARALLEL, FAMILY_TWO_INTERSECTING_SEARCH
+from .._kernels.families import (FAMILY_SPHERICAL, FAMILY_SPHERICAL_TWO_INTERSECTING, FAMILY_SPHERICAL_TWO_PARALLEL,
+                                 FAMILY_THREE_PARALLEL, FAMILY_THREE_PARALLEL_TWO_INTERSECTING,
+                                 FAMILY_TWO_INTERSECTING_SEARCH)
 from ..exceptions import RobotModelError
 from ..robot.model import REVOLUTE, Robot
 from .fk import pack_chain

@@ -3,6 +3,7 @@ owns seeding, warm-up, timing, the FK re-check of the answer and the IKResult.""
 
 from __future__ import annotations
 
+import importlib
 import math
 import time
 from typing import Any, ClassVar, Mapping
@@ -22,6 +23,12 @@ from .parameters import SolverParams
 
 REGISTRY: dict[str, type["Solver"]] = {}
 
+# Each built-in solver's name and the module of this package that defines (and registers) it, imported
+# on first use: a solve loads its own solver's kernels, not the other solvers' (tests/test_startup.py
+# checks that every module registers the names listed here).
+BUILT_IN = {"abc": "bee_colony", "analytic": "analytic", "ga": "genetic_algorithm", "hs": "harmony_search",
+            "hybrid": "hybrid", "mabc": "modified_abc", "pso": "particle_swarm"}
+
 
 def register(cls: type["Solver"]) -> type["Solver"]:
     """Class decorator: add a Solver subclass to the registry under cls.name."""
@@ -30,13 +37,19 @@ def register(cls: type["Solver"]) -> type["Solver"]:
 
 
 def solver_names() -> list[str]:
-    return sorted(REGISTRY)
+    """The names of the solvers (the built-in ones and any registered), sorted."""
+    return sorted(set(BUILT_IN) | set(REGISTRY))
 
 
 def get_solver(name: str) -> type["Solver"]:
-    if name not in REGISTRY:
+    """The Solver class registered under `name` (a built-in solver's module imported on first use)."""
+    cls = REGISTRY.get(name)
+    if cls is None and name in BUILT_IN:
+        importlib.import_module(f"{__package__}.{BUILT_IN[name]}")
+        cls = REGISTRY.get(name)
+    if cls is None:
         raise UnknownNameError(f"unknown solver {name!r}; valid solvers: {', '.join(solver_names())}")
-    return REGISTRY[name]
+    return cls
 
 
 def as_kernel_int(seed: int) -> int:
