@@ -33,6 +33,8 @@ from .robot.library import load_robot
 from .robot.model import Robot
 from .scene import Scene, as_scene
 from .solvers.base import Solver, get_solver
+from .solvers import hybrid as _default_solver  # noqa: F401  (the default solver, imported with IK: the
+# other solvers' modules are imported by get_solver on first use)
 
 _ORIGIN = np.zeros(3)
 _IDENTITY = np.eye(3)
