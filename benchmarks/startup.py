@@ -6,9 +6,11 @@
 Floors: `python -c "import numpy, numba"`, and the first call of a trivial `@njit(cache=True)` function
 in a fresh process after that import (the function already in numba's cache): what numba itself costs.
 "first beekin.solve" is the first call of `beekin.solve("puma560", [0.45, 0.15, 0.35], seed=1)` after
-`from beekin import solve`, numba's cache warm, timed inside the process; "wall" rows are whole
+`from beekin import solve`, numba's cache warm, timed inside the process; the other rows time whole
 processes. --cold also runs `beekin solve puma560 --position 0.45 0.15 0.35` once with an empty numba
 cache (NUMBA_CACHE_DIR set to a new folder) and prints its wall time and its stderr.
+Each figure is given as wall time and as CPU time (user + system): on a shared machine the CPU time
+is the steadier of the two (other jobs' load stretches wall time far more).
 
 The child processes run with Python's bytecode cache on (PYTHONDONTWRITEBYTECODE removed from their
 environment, each command run once before it is timed), as an installed package has its .pyc files:
@@ -20,6 +22,7 @@ from __future__ import annotations
 
 import argparse
 import os
+import resource
 import statistics
 import subprocess
 import sys
@@ -39,9 +42,11 @@ FLOOR_MODULE = textwrap.dedent("""
         return x + 1.0
 """)
 FLOOR_CALL = ("import sys, time; sys.path.insert(0, {folder!r}); import numpy, numba; from floor_kernel import trivial\n"
-              "t = time.perf_counter(); trivial(1.0); print(time.perf_counter() - t)")
+              "t, c = time.perf_counter(), time.process_time(); trivial(1.0)\n"
+              "print(time.perf_counter() - t, time.process_time() - c)")
 FIRST_SOLVE = ("import time; from beekin import solve\n"
-               "t = time.perf_counter(); solve('puma560', [0.45, 0.15, 0.35], seed=1); print(time.perf_counter() - t)")
+               "t, c = time.perf_counter(), time.process_time(); solve('puma560', [0.45, 0.15, 0.35], seed=1)\n"
+               "print(time.perf_counter() - t, time.process_time() - c)")
 IMPORTS_NUMBA = ("import sys, contextlib, io; from beekin.cli import main\n"
                  "with contextlib.redirect_stdout(io.StringIO()):\n"
                  "    try: main({argv!r})\n"
@@ -56,20 +61,30 @@ def _run(cmd: list[str], env=None) -> subprocess.CompletedProcess:
     return subprocess.run(cmd, capture_output=True, text=True, check=True, env=env or ENV)
 
 
-def _wall(cmd: list[str], runs: int) -> float:
-    _run(cmd)  # writes the .pyc files it lacks
-    times = []
-    for _ in range(runs):
-        start = time.perf_counter()
-        _run(cmd)
-        times.append(time.perf_counter() - start)
-    return statistics.median(times)
+def _children_cpu() -> float:
+    usage = resource.getrusage(resource.RUSAGE_CHILDREN)  # the reaped children's, user + system
+    return usage.ru_utime + usage.ru_stime
 
 
-def _inside(cmd: list[str], runs: int) -> float:
-    """Median of the seconds the command prints as its last line."""
+def _timed(cmd: list[str]) -> tuple[float, float]:
+    """(wall seconds, CPU seconds user + system) of one run of `cmd` in a fresh process."""
+    cpu, start = _children_cpu(), time.perf_counter()
     _run(cmd)
-    return statistics.median(float(_run(cmd).stdout.strip().splitlines()[-1]) for _ in range(runs))
+    return time.perf_counter() - start, _children_cpu() - cpu
+
+
+def _wall(cmd: list[str], runs: int) -> tuple[float, float]:
+    """Medians of (wall, CPU) seconds of `runs` fresh processes."""
+    _run(cmd)  # writes the .pyc files it lacks
+    times = [_timed(cmd) for _ in range(runs)]
+    return statistics.median(t[0] for t in times), statistics.median(t[1] for t in times)
+
+
+def _inside(cmd: list[str], runs: int) -> tuple[float, float]:
+    """Medians of the (wall, CPU) seconds the command prints as its last line."""
+    _run(cmd)
+    times = [tuple(map(float, _run(cmd).stdout.strip().splitlines()[-1].split())) for _ in range(runs)]
+    return statistics.median(t[0] for t in times), statistics.median(t[1] for t in times)
 
 
 def main() -> None:
@@ -91,16 +106,17 @@ def main() -> None:
             ("python -c pass", _wall([py, "-c", "pass"], runs)),
             ("floor: python -c 'import numpy, numba'", _wall([py, "-c", "import numpy, numba"], runs)),
             ("floor: first call of a cached trivial kernel", _inside(floor_call, runs)),
-            ("  the same, wall", _wall(floor_call, runs)),
+            ("  the same, whole process", _wall(floor_call, runs)),
             ("import beekin", _wall([py, "-c", "import beekin"], runs)),
             ("beekin --help", _wall([beekin, "--help"], runs)),
             ("beekin robots", _wall([beekin, "robots"], runs)),
             ("first beekin.solve, after from beekin import solve", _inside([py, "-c", FIRST_SOLVE], runs)),
-            ("  the same, wall", _wall([py, "-c", FIRST_SOLVE], runs)),
-            ("beekin solve puma560 --position 0.45 0.15 0.35, wall", _wall([beekin, *SOLVE_ARGS], runs)),
+            ("  the same, whole process", _wall([py, "-c", FIRST_SOLVE], runs)),
+            ("beekin solve puma560 --position 0.45 0.15 0.35", _wall([beekin, *SOLVE_ARGS], runs)),
         ]
-    for label, seconds in rows:
-        print(f"{label:54s} {seconds:6.3f} s")
+    print(f"{'':54s} {'wall':>8s} {'CPU':>8s}")
+    for label, (wall, cpu) in rows:
+        print(f"{label:54s} {wall:6.3f} s {cpu:6.3f} s")
     print(f"load average at the end {' '.join(f'{x:.2f}' for x in os.getloadavg())}")
     for argv in (["--help"], ["robots"]):
         done = _run([py, "-c", IMPORTS_NUMBA.format(argv=argv)])
