@@ -96,9 +96,31 @@ def test_the_installed_command_starts_without_numba(argv):
             f"    try: main({argv!r})\n"
             "    except SystemExit: pass")
     imported = _fresh(code)
-    assert "numba" not in imported and "beekin.solvers" not in imported, imported
-    if argv != ["robots"]:  # (the zoo's iiwa14 builds its joint origins with scipy's Rotation)
-        assert "scipy" not in imported and "numpy" not in imported, imported
+    for module in ("numba", "beekin.solvers", "scipy", "numpy"):  # (the robots listing builds no robot)
+        assert module not in imported, imported
+
+
+def test_every_built_in_solver_module_registers_the_name_listed_for_it():
+    import importlib
+
+    from beekin.solvers import base
+
+    for name, module in base.BUILT_IN.items():
+        importlib.import_module(f"beekin.solvers.{module}")
+        assert base.REGISTRY[name].__module__ == f"beekin.solvers.{module}", name
+    assert set(base.REGISTRY) == set(base.BUILT_IN)
+    assert base.solver_names() == sorted(base.BUILT_IN)
+
+
+def test_a_hybrid_solve_imports_no_other_solver_and_no_closed_form():
+    code = ("import sys, beekin\nr = beekin.solve('puma560', [0.45, 0.15, 0.35], seed=1)\n"
+            "print(r.success, sorted(m for m in sys.modules if m.startswith('beekin.solvers.') or m in "
+            "('beekin._kernels.analytic', 'beekin._kernels.analytic_geo', 'beekin._kernels.swarm', 'asyncio')))")
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True, timeout=900)
+    success, imported = done.stdout.strip().splitlines()[-1].split(" ", 1)
+    assert success == "True"
+    assert eval(imported) == ["beekin.solvers.base", "beekin.solvers.branches", "beekin.solvers.hybrid",  # noqa: S307
+                              "beekin.solvers.parameters"], imported
 
 
 # ------------------------------------------------------------------ beekin compile, the first-compile notice
@@ -138,8 +160,8 @@ def test_compile_lists_its_kinds_and_refuses_an_unknown_one():
 
 
 def test_a_solve_on_a_warm_cache_counts_no_compile():
-    """The object-mode block of the clock kernel is compiled whenever a kernel calling it is loaded:
-    it is not counted, so a warm `beekin solve` prints no notice."""
+    """A solve whose kernels are all in numba's cache compiles nothing (the object-mode clock, used only
+    where the C library has no clock_gettime, is not counted), so a warm `beekin solve` prints no notice."""
     code = ("from beekin._kernels.compiling import CompileCounter\nimport beekin\n"
             "with CompileCounter() as counter:\n"
             "    beekin.IK('puma560').solve([0.45, 0.15, 0.35], seed=1)\n"

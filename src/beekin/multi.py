@@ -13,16 +13,11 @@ import numpy as np
 
 from . import _seeding, _validate
 from .exceptions import InvalidParameterError
-from .kinematics.decompose import turn_copies
+from .kinematics.decompose import branch_distance, turn_copies
 from .kinematics.fk import as_joint_vector
-from .kinematics.decompose import branch_distance
-from .solvers.analytic import NOMINAL_PARAMS, results_of_rows
 from .solvers.base import get_solver
 from .solvers.branches import FILL_FIRST, SPREAD_STARTS, BranchSearch, Found, cap_warning, order, spread, with_q
 from .solvers.hybrid import Hybrid
-from .solvers.nominal import FILLED_ROUTE, PolishStats
-from .solvers.nominal import ROUTE as NOMINAL_ROUTE
-from .solvers.redundant import sweep
 
 
 def joint_distance(robot, a: np.ndarray, b: np.ndarray) -> np.ndarray:
@@ -152,6 +147,8 @@ def solutions(ik, position: np.ndarray, rotation: np.ndarray | None, x0=None, se
 
 def _listed(ik, found, max_solutions) -> Solutions:
     """The Solutions of Solver.branch_rows' (rows, k, elapsed [s]): every branch from one call."""
+    from .solvers.analytic import results_of_rows  # (imported here: a single solve needs no closed form)
+
     rows, k, elapsed = found
     robot = ik.robot
     warning = cap_warning(max_solutions, k)
@@ -169,6 +166,10 @@ def _polished(ik, found, position, rotation, x0, search: BranchSearch, max_solut
     solver's, else the hybrid's; beekin.solvers.branches.spread, at least FILL_FIRST starts at a
     degenerate pose) runs too and adds the branches it finds more than distinct_tol from those
     listed (route and warning say so)."""
+    from .solvers.analytic import NOMINAL_PARAMS, results_of_rows  # (a single solve needs no closed form)
+    from .solvers.nominal import FILLED_ROUTE, PolishStats
+    from .solvers.nominal import ROUTE as NOMINAL_ROUTE
+
     rows, k, elapsed, stats = found
     robot = ik.robot
     tol, rot_tol = ik.options["tol"], ik.options["rot_tol"]
@@ -258,6 +259,8 @@ def _swept(problem, free_joint, samples, seed, max_solutions) -> Solutions:
         raise InvalidParameterError("free_joint needs a full pose: give an orientation with the position")
     if problem.scene is not None or problem.self_collision:
         raise InvalidParameterError("free_joint does not check collisions: drop scene / self_collision")
+    from .solvers.redundant import sweep
+
     analytic = get_solver("analytic")()
     T = analytic.flange_pose(problem)
     start = time.perf_counter()

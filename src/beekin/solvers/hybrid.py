@@ -22,7 +22,6 @@ from .._kernels.record import ENDED_BUDGET, ENDED_TIME
 from .._seeding import seed_words
 from .base import Solver, register
 from .branches import spread, spreads
-from .nominal import nominal_chain, nominal_geometry, solve_rows
 from .parameters import SolverParams, limit_of, param
 
 
@@ -170,6 +169,8 @@ class Hybrid(Solver):
         """solve_all's route on a near-decomposable arm (beekin.solvers.nominal: within the default
         tolerances of a closed-form family, without an exact decomposition) where the spread search
         would run (no collision checks or secondary goals): its nominal closed form, polished."""
+        from .nominal import nominal_chain, nominal_geometry, solve_rows  # (a single solve needs no closed form)
+
         problem = prepared.problem
         if problem.record.collision is not None or problem.record.secondary is not None:
             return None
