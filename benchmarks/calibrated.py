@@ -20,6 +20,15 @@ deduplicated by branch (1e-3 rad, whole turns wrapped), as benchmarks/solve_all_
 
     python benchmarks/calibrated.py --arms 3 --poses 200 --truth 1000
     python benchmarks/calibrated.py --timing-only --arms 3 --poses 1000
+
+`--batch N`: beekin.solve_all_batch on a calibrated UR5 over N poses (FK of random configurations
+within the limits), with 2 threads and 1 (the nominal closed form, polished, in one compiled
+parallel call, the poses where the spread search fills in solved by solve_all one by one), against
+the per-target loop solve_all_batch ran before on such an arm (the same call with a solve_all
+option stated at its default, distinct_tol=1e-3, which keeps it on that loop), in the same run, and
+the textbook UR5's exact closed form as the yardstick; the tables are compared entry by entry.
+
+    python benchmarks/calibrated.py --batch 20000
 """
 
 from __future__ import annotations
@@ -37,7 +46,10 @@ import beekin
 sys.path.insert(0, os.path.dirname(__file__))
 from solve_all_coverage import branch_gap, ground_truth, polished  # noqa: E402  (the ground truth; internals)
 
+from beekin.solvers.nominal import fills_in, nominal_chain, nominal_geometry, solve_many_rows  # noqa: E402
+
 TARGET_US = 25.0
+TARGET_BATCH = 100_000  # poses/s of solve_all_batch on a calibrated UR5, 2 threads
 
 
 def kuka_kr6() -> beekin.Robot:
@@ -107,6 +119,59 @@ def timing_only(args) -> None:
                   f"{np.quantile(us, 0.9):7.1f}  p99 {np.quantile(us, 0.99):8.1f}  spread filled in {filled}/{len(us)}")
 
 
+def same_tables(a, b) -> bool:
+    """Whether two SolutionTables hold the same entries, bit for bit, and the same warnings."""
+    names = ("row", "branch", "q", "position_error", "orientation_error", "success", "copies", "fun")
+    return all(np.array_equal(getattr(a, n), getattr(b, n)) for n in names) and a.warnings == b.warnings
+
+
+def batch(args) -> None:
+    """solve_all_batch throughput on a calibrated UR5: the compiled route (2 and 1 threads) against
+    the per-target loop, and the textbook UR5, in one run."""
+    robot = calibrated(beekin.load_robot("ur5"), args.seed + 1)
+    textbook = beekin.load_robot("ur5")
+    rng = np.random.default_rng(args.seed)
+    Q = robot.lower + rng.random((args.batch, 6)) * (robot.upper - robot.lower)
+    poses = np.array([beekin.fk(robot, q) for q in Q])
+    exact = np.array([beekin.fk(textbook, q) for q in Q])
+    options = {"tol": 1e-10, "rot_tol": 1e-10, "seed": 0}
+    print(f"solve_all_batch, calibrated UR5 (seed {args.seed + 1}), {args.batch} poses (FK of random q), "
+          f"tol = rot_tol = 1e-10; load average {os.getloadavg()[0]:.2f}")
+    beekin.solve_all_batch(robot, poses=poses[:50], workers=2, **options)  # compiled or loaded
+    beekin.solve_all_batch(textbook, poses=exact[:50], workers=2, **options)
+    runs = {}
+    for label, workers in (("compiled, 2 threads", 2), ("compiled, 1 thread", 1)):
+        start = time.perf_counter()
+        runs[label] = beekin.solve_all_batch(robot, poses=poses, workers=workers, **options)
+        runs[label + " wall"] = time.perf_counter() - start
+    start = time.perf_counter()
+    runs["per-target loop (before)"] = beekin.solve_all_batch(robot, poses=poses, distinct_tol=1e-3, **options)
+    runs["per-target loop (before) wall"] = time.perf_counter() - start
+    for workers in (2, 1):
+        start = time.perf_counter()
+        beekin.solve_all_batch(textbook, poses=exact, workers=workers, **options)
+        runs[f"textbook UR5, {workers} thread{'s' if workers > 1 else ''}"] = None
+        runs[f"textbook UR5, {workers} thread{'s' if workers > 1 else ''} wall"] = time.perf_counter() - start
+    before = runs["per-target loop (before)"]
+    problem = beekin.IK(robot, solver="analytic", tol=1e-10, rot_tol=1e-10).problem(poses[0])
+    _, counts, stats = solve_many_rows(nominal_geometry(problem, nominal_chain(robot)), poses[:, :3, 3].copy(),
+                                       poses[:, :3, :3].copy(), 1)
+    print(f"poses where the spread search fills in (solved by solve_all one by one): "
+          f"{int(fills_in(counts, stats).sum())}/{args.batch}")
+    for label in [k for k in runs if not k.endswith(" wall")]:
+        wall = runs[label + " wall"]
+        table = runs[label]
+        extra = ""
+        if table is not None:
+            extra = f"  entries {len(table)}  reached {int(table.success.sum())}"
+            if table is not before:
+                extra += f"  equal to the loop's: {same_tables(table, before)}"
+        print(f"{label:26s} {args.batch / wall:10.0f} poses/s  ({wall:.3f} s){extra}")
+    rate = args.batch / runs["compiled, 2 threads wall"]
+    print(f"goal: >= {TARGET_BATCH:,} poses/s with 2 threads: {'met' if rate >= TARGET_BATCH else 'missed'} "
+          f"({rate:,.0f}); load average {os.getloadavg()[0]:.2f}")
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--arms", type=int, default=4, help="calibrated arms per family")
@@ -120,7 +185,11 @@ def main() -> None:
     parser.add_argument("--textbook-only", action="store_true",
                         help="with --timing-only: the textbook arms alone (runs on a tree without the nominal route, "
                              "to compare two trees: PYTHONPATH=<tree>/src)")
+    parser.add_argument("--batch", type=int, default=0, metavar="N",
+                        help="solve_all_batch on a calibrated UR5 over N poses, 2 and 1 threads, against the per-target loop")
     args = parser.parse_args()
+    if args.batch:
+        return batch(args)
     if args.timing_only:
         return timing_only(args)
     print(f"calibration offsets: a, d up to 0.5 mm, alpha, theta up to 0.05 deg; {args.arms} arms per family x "

@@ -250,3 +250,51 @@ def test_batches_paths_and_ordering_take_the_route():
         assert np.abs(beekin.fk(robot, q) - poses[i])[:3].max() <= 1e-10
     nearest = beekin.solve_all(robot, poses[0], solver="analytic", x0=Q[0], tol=1e-10, rot_tol=1e-10)
     assert nearest.route in (ROUTE, FILLED_ROUTE) and np.abs(nearest[0].q - Q[0]).max() < 1e-6
+
+
+@pytest.mark.parametrize("arm", ["ur5", "puma560"])
+def test_solve_all_batch_is_solve_all_target_by_target(arm):
+    """solve_all_batch on a calibrated arm: one compiled call, the poses where the spread search
+    fills in solved by solve_all itself; every entry equals solve_all's (same order, same bits,
+    warnings alike), whatever the thread count, and every reached one is FK-checked on the true chain."""
+    robot = calibrated(ARMS[arm](), 1 if arm == "puma560" else 3)
+    fk_ref = reference_fk(robot)
+    rng = np.random.default_rng(2)
+    Q = robot.lower + rng.random((30, 6)) * (robot.upper - robot.lower)
+    Q[::6, 4] = 0.0  # wrist-singular poses: the spread search fills in there
+    poses = np.array([fk_ref(q) for q in Q])
+    poses[7, :3, 3] = [5.0, 0.0, 0.0]  # out of reach
+    table = beekin.solve_all_batch(robot, poses=poses, seed=3, workers=2, tol=1e-10, rot_tol=1e-10)
+    one = beekin.solve_all_batch(robot, poses=poses, seed=3, workers=1, tol=1e-10, rot_tol=1e-10)
+    for name in ("row", "branch", "q", "position_error", "orientation_error", "success", "copies", "fun"):
+        np.testing.assert_array_equal(getattr(table, name), getattr(one, name))
+    assert not table.complete and np.all(np.diff(table.row) >= 0)
+    ik = beekin.IK(robot, solver="analytic", tol=1e-10, rot_tol=1e-10)
+    filled = 0
+    for i in range(len(poses)):
+        every = ik.solve_all(poses[i], seed=3)
+        mine = np.flatnonzero(table.row == i)
+        assert len(mine) == len(every) >= 1
+        np.testing.assert_array_equal(table.q[mine], every.q)
+        np.testing.assert_array_equal(table.position_error[mine], every.position_error)
+        np.testing.assert_array_equal(table.orientation_error[mine], every.orientation_error)
+        np.testing.assert_array_equal(table.fun[mine], [r.fun for r in every])
+        np.testing.assert_array_equal(table.success[mine], every.success)
+        np.testing.assert_array_equal(table.copies[mine], [len(c) for c in every.copies])
+        np.testing.assert_array_equal(table.branch[mine], every.branch)
+        assert table.warnings.get(i) == (every.warning or None)
+        filled += every.route == FILLED_ROUTE
+        for o in mine[table.success[mine]]:
+            assert np.abs(fk_ref(table.q[o]) - poses[i])[:3].max() <= 1e-10
+    assert filled >= 2 and not table.success[table.row == 7].any()
+    assert table.success[table.row != 7].all()
+    # solve_batch: the polished branch nearest the middle, as solve gives it; the unreachable target unsolved
+    batch = beekin.solve_batch(robot, poses=poses, solver="analytic", seed=3, workers=2, tol=1e-10, rot_tol=1e-10)
+    for i in range(len(poses)):
+        if i == 7:
+            assert not batch.success[i]
+            continue
+        single = ik.solve(poses[i], seed=3)
+        np.testing.assert_array_equal(batch.q[i], single.q)
+        assert batch.position_error[i] == single.position_error and batch.success[i] == single.success
+        assert np.abs(fk_ref(batch.q[i]) - poses[i])[:3].max() <= 1e-10

@@ -258,7 +258,10 @@ def solve_all_batch(robot, positions=None, orientations=None, *, poses=None, rpy
     quaternions in `quat_order`, or poses (m, 4, 4), or ``rpy=`` / ``rotvec=`` (m, 3) [rad]. A
     closed-form solver (solver "analytic") solves every target in one compiled parallel call
     (`workers` threads, default all cores); entries equal solve_all's target by target, in its
-    order (branch order, each branch's copy nearest the middle of the limits). Any other solver,
+    order (branch order, each branch's copy nearest the middle of the limits). On a calibrated
+    (near-decomposable) arm that call is the nominal closed form, polished, and the targets where
+    solve_all's spread search fills in (docs/robots.md) are solved by solve_all one by one, with
+    `seed`, their entries and warnings in the table; `complete` is then False. Any other solver,
     or any further solve_all option in `options` (max_solutions, q_ref, x0, attempts, ...), runs
     solve_all target by target with that seed and those options.
     """
@@ -271,17 +274,30 @@ def solve_all_batch(robot, positions=None, orientations=None, *, poses=None, rpy
     instance = ik.solver
     template = None if rotations is None else ik.problem_at(positions[0], rotations[0])
     if template is not None and not options and not shared and not params and instance.batches_branches(template):
-        instance.all_batch(template, positions[:1], rotations[:1])  # compiled or loaded before the clock starts
+        warnings = {}
+        complete = [instance.lists_every_branch(template)]
+
+        def refill(i: int, record: bool = True):  # a target the compiled call leaves to solve_all
+            found = ik.solve_all(positions[i], rotations[i], seed=seed)
+            if record:
+                complete[0] = complete[0] and found.complete
+                if found.warning:
+                    warnings[i] = found.warning
+            return found
+
+        instance.all_batch(template, positions[:1], rotations[:1],  # compiled or loaded before the clock starts
+                           refill=lambda i: refill(i, False))
         previous = set_threads(workers)
         try:
             start = time.perf_counter()
-            row, branch, q, pe, re, fun, copies, _found = instance.all_batch(template, positions, rotations)
+            row, branch, q, pe, re, fun, copies, _found = instance.all_batch(template, positions, rotations,
+                                                                             refill=refill)
             total = time.perf_counter() - start
         finally:
             set_threads(previous)
         success = (pe <= template.tol) & (re <= template.rot_tol)
         return SolutionTable(row, branch, q, pe, re, success, copies, fun, total, instance.name,
-                             template.robot.name, True)
+                             template.robot.name, complete[0], warnings)
     rows, branches, qs, pes, res, oks, copies, funs = [], [], [], [], [], [], [], []
     complete = True
     warnings = {}

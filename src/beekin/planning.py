@@ -226,7 +226,8 @@ def solution_layers(ik, positions: np.ndarray, rotations: np.ndarray | None, *, 
     if rotations is not None and template.record.secondary is None:
         closed = get_solver("analytic")()
         try:
-            listed = closed.batches_branches(template)
+            listed = closed.batches_branches(template) and closed.near_chain(robot) is None  # (a near-decomposable
+            # arm's batch needs solve_all for some poses: it takes solve_all's route below)
         except RobotModelError:  # no closed form for this arm
             listed = False
         if listed:

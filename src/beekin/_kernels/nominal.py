@@ -22,8 +22,8 @@ import numpy as np
 from .analytic import (FAMILY_SPHERICAL_TWO_INTERSECTING, FAMILY_SPHERICAL_TWO_PARALLEL,
                        FAMILY_THREE_PARALLEL_TWO_INTERSECTING, MAX_BRANCHES, POSE_COLUMNS, _into_limits)
 from .analytic_geo import FAMILY_SPHERICAL
-from .analytic_batch import (_CHECK_TOL, _FAMILY, _MAX_POSITION, _TOOL, _W_MARGIN, _W_POSTURE, _W_SOLS, _W_T, BAD_TARGET, N, WORK_SIZE,
-                             _flange_into, _rows_into, _unpack, family_branches)
+from .analytic_batch import (_CHECK_TOL, _FAMILY, _MAX_POSITION, _TOOL, _W_MARGIN, _W_POSTURE, _W_SOLS, _W_T, BAD_TARGET, CHUNKS,
+                             N, WORK_SIZE, _flange_into, _rows_into, _unpack, family_branches)
 from .fk import fk_pose_scalars
 from .jacobian import fk_jacobian_into
 from .lm import damped_solve
@@ -230,13 +230,14 @@ def _spherical(family):
 
 
 @nb.njit(cache=True, nogil=True)
-def _near_singular(family, H, P, rt0, target, sols, k, sine, length):
+def _near_singular(family, H, P, rt0, target, sols, k, sine, length, w, v6):
     """Whether the nominal chain's pose target (4, 4) [m] is within `sine` [-] of a wrist
     singularity on one of its k branches sols (k, 6) [rad] (axis 6 parallel to axis 4 of a
     spherical wrist, or to the parallel axes 2-4; this depends on q5 alone), or for a spherical
     wrist within `length` [m] of the shoulder singularity (the wrist centre on axis 1). There the
     nominal chain's solutions form a continuum (or two roots meet), which the true chain's
-    isolated roots lie near but anywhere along: one polished root per nominal branch may miss some."""
+    isolated roots lie near but anywhere along: one polished root per nominal branch may miss some.
+    w, v6 (3,): scratch."""
     a = 3 if _spherical(family) else 1  # the axis that axis 6 aligns with at the wrist singularity
     ha = (H[a, 0], H[a, 1], H[a, 2])
     h1 = (H[0, 0], H[0, 1], H[0, 2])
@@ -246,8 +247,6 @@ def _near_singular(family, H, P, rt0, target, sols, k, sine, length):
         if norm(cross(ha, rotate(h5, sols[b, 4], h6))) < sine:
             return True
     # R_06 = R_0T rt0^T: the wrist centre (the flange position less R_06 p6t, relative to axis 1's point), R_06 h6
-    w = np.empty(3)
-    v6 = np.empty(3)
     for r in range(3):
         v = 0.0
         u = 0.0
@@ -277,6 +276,18 @@ def _near_singular(family, H, P, rt0, target, sols, k, sine, length):
     return abs(c1 - c6) < sine
 
 
+# the float64 scratch of one pose's polished branches (_polished_into): the nominal target, the nominal
+# branches, a branch being polished, the two polishes' scratch, _near_singular's two vectors
+_S_TARGET = 0
+_S_SOLS = _S_TARGET + 16
+_S_Q = _S_SOLS + MAX_BRANCHES * N
+_S_WORK = _S_Q + N
+_S_NEWTON = _S_WORK + POLISH_SCRATCH
+_S_W = _S_NEWTON + NEWTON_SCRATCH
+_S_V6 = _S_W + 3
+POSE_SCRATCH = _S_V6 + 3
+
+
 @nb.njit(cache=True, nogil=True)
 def polished_branches(nominal, true, reverse, T, out, stats):
     """Every branch of the flange pose T (4, 4) [m] of a near-decomposable arm: the nominal chain's
@@ -288,28 +299,35 @@ def polished_branches(nominal, true, reverse, T, out, stats):
     converged by the polish (residual above the true geometry's check tolerance), merged into a
     kept one, outside the limits once polished, and 1 when the pose is near a singularity of the
     nominal chain (_near_singular), else 0. Returns the number kept."""
+    return _polished_into(nominal, true, reverse, T, out, stats, np.empty(POSE_SCRATCH))
+
+
+@nb.njit(cache=True, nogil=True)
+def _polished_into(nominal, true, reverse, T, out, stats, scratch):
+    """polished_branches with its scratch (POSE_SCRATCH,) float64 given (allocated once per chunk
+    of a batch); the same arithmetic, the same answers."""
     Hn, Pn, sn, rt0, lo_n, hi_n, cont_n, turn_n, centre_n, tool_n, tip_n, pre_n = _unpack(nominal)
     H, P, s_, r_, lower, upper, cont, turn, centre, tool, tip, pre = _unpack(true)
     check_tol = true[_CHECK_TOL]
-    target = np.empty((4, 4))
+    target = scratch[_S_TARGET:_S_TARGET + 16].reshape((4, 4))
     if reverse:
         _invert_into(T, target)
     else:
         for r in range(4):
             for c in range(4):
                 target[r, c] = T[r, c]
-    sols = np.empty((MAX_BRANCHES, N))
+    sols = scratch[_S_SOLS:_S_Q].reshape((MAX_BRANCHES, N))
     k_nominal = family_branches(int(nominal[_FAMILY]), Hn, Pn, sn, rt0, target, lo_n, hi_n, pre_n, tip_n, _REVOLUTE,
                                 NOMINAL_CHECK_TOL, sols)
     for i in range(STATS):
         stats[i] = 0
     stats[STAT_NOMINAL] = k_nominal
     if _near_singular(int(nominal[_FAMILY]), Hn, Pn, rt0, target, sols, k_nominal, nominal[_W_POSTURE],
-                      nominal[_W_MARGIN]):
+                      nominal[_W_MARGIN], scratch[_S_W:_S_W + 3], scratch[_S_V6:_S_V6 + 3]):
         stats[STAT_SINGULAR] = 1
-    q = np.empty(N)
-    work = np.empty(POLISH_SCRATCH)
-    newton = np.empty(NEWTON_SCRATCH)
+    q = scratch[_S_Q:_S_WORK]
+    work = scratch[_S_WORK:_S_NEWTON]
+    newton = scratch[_S_NEWTON:_S_W]
     count = 0
     for b in range(k_nominal):
         for j in range(N):
@@ -351,8 +369,17 @@ def nominal_pose(nominal, true, reverse, position, rotation, ref, mode, out, sta
     """analytic_batch.solve_pose for a near-decomposable arm: every branch of the tool-point target
     position (3,) [m], rotation (3, 3) (polished_branches), then picked (mode 0) or ordered (mode 1)
     with ref, settled and FK-checked at the tool point into out (MAX_BRANCHES, ROW_WIDTH), exactly
-    as there. stats (STATS,) int64: as polished_branches. Returns the rows written (0: none within
-    reach, convergence and the limits), or BAD_TARGET for a target the fast path refuses."""
+    as there. stats (STATS,) int64: as polished_branches (left as given for a BAD_TARGET). Returns
+    the rows written (0: none within reach, convergence and the limits), or BAD_TARGET for a target
+    the fast path refuses."""
+    return _nominal_pose_into(nominal, true, reverse, position, rotation, ref, mode, out, stats, np.empty(WORK_SIZE),
+                              np.empty(MAX_BRANCHES, dtype=np.int64), np.empty(POSE_SCRATCH))
+
+
+@nb.njit(cache=True, nogil=True)
+def _nominal_pose_into(nominal, true, reverse, position, rotation, ref, mode, out, stats, work, order, scratch):
+    """nominal_pose with its scratch given: work (WORK_SIZE,) float64, order (MAX_BRANCHES,) int64,
+    scratch (POSE_SCRATCH,) float64 (allocated once per chunk of a batch)."""
     defect, det = rotation_defect(rotation)
     lim = true[_MAX_POSITION]
     if not (defect <= 1e-13 and det > 0.0):
@@ -360,12 +387,33 @@ def nominal_pose(nominal, true, reverse, position, rotation, ref, mode, out, sta
     for r in range(3):
         if not abs(position[r]) <= lim:
             return BAD_TARGET
-    work = np.empty(WORK_SIZE)
-    order = np.empty(MAX_BRANCHES, dtype=np.int64)
     T = work[_W_T:_W_T + 16].reshape((4, 4))
     _flange_into(position, rotation, true[_TOOL:_TOOL + 3], T)
     sols = work[_W_SOLS:_W_T].reshape((MAX_BRANCHES, N + POSE_COLUMNS))
-    k = polished_branches(nominal, true, reverse, T, sols, stats)
+    k = _polished_into(nominal, true, reverse, T, sols, stats, scratch)
     if k == 0:
         return 0
     return _rows_into(true, position, rotation, ref, mode, out, k, work, order)
+
+
+@nb.njit(cache=True, parallel=True)
+def nominal_many(nominal, true, reverse, positions, rotations, out, counts, stats, mode):
+    """nominal_pose for m targets in parallel, ref of length 0: positions (m, 3) [m], rotations
+    (m, 3, 3). mode 0: out (m, 1, ROW_WIDTH), the polished branch nearest the middle of the limits;
+    mode 1: out (m, MAX_BRANCHES, ROW_WIDTH), every polished branch in branch order. counts (m,)
+    int64: nominal_pose's return per target (the rows written, 0 for none, BAD_TARGET); stats (m,
+    STATS) int64 (zeros on entry): nominal_pose's per target. A target without a row has nothing
+    written in out. The batch is cut into analytic_batch.CHUNKS chunks whatever the thread count
+    (each target's answer is nominal_pose's, bit for bit), the scratch allocated once per chunk."""
+    m = positions.shape[0]
+    chunks = min(m, CHUNKS)
+    empty = np.empty(0)
+    for c in nb.prange(chunks):
+        lo = (np.int64(c) * m) // chunks
+        hi = ((np.int64(c) + 1) * m) // chunks
+        work = np.empty(WORK_SIZE)
+        order = np.empty(MAX_BRANCHES, dtype=np.int64)
+        scratch = np.empty(POSE_SCRATCH)
+        for k in range(lo, hi):
+            counts[k] = _nominal_pose_into(nominal, true, reverse, positions[k], rotations[k], empty, mode, out[k],
+                                           stats[k], work, order, scratch)

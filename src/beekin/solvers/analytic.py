@@ -34,7 +34,7 @@ from ..robot.library import load_robot
 from .base import Solver, get_solver, register
 from .branches import Found, cap_warning, checked, first_answer, order
 from .nominal import ROUTE as NOMINAL_ROUTE
-from .nominal import nominal_chain, nominal_geometry, polished_solutions, solve_rows
+from .nominal import fills_in, nominal_chain, nominal_geometry, polished_solutions, solve_many_rows, solve_rows
 from .parameters import SolverParams, param
 
 _REACHED = REACHED
@@ -418,14 +418,21 @@ class Analytic(Solver):
 
     def batches(self, problem, x0):
         """Full poses without a start x0 or collision checks, for a closed form the entry kernels
-        take; the per-target route refuses a position-only target with the message, picks the branch
-        nearest x0, and with collision checks the collision-free branch of each target."""
-        return (problem.orientation is not None and x0 is None and problem.record.collision is None
-                and self.near_chain(problem.robot) is None and has_flat_closed_form(problem.robot))
+        take (exact, or a near-decomposable arm's nominal one); the per-target route refuses a
+        position-only target with the message, picks the branch nearest x0, and with collision
+        checks the collision-free branch of each target."""
+        if problem.orientation is None or x0 is not None or problem.record.collision is not None:
+            return False
+        return self.near_chain(problem.robot) is not None or has_flat_closed_form(problem.robot)
 
     def batch_search(self, problem, positions, rotations, seeds, x0=None):
         """Every target in one compiled prange call: the branch nearest the middle of the limits (as
-        `solve` without x0), settled and FK-checked in the kernel (where `batches` says so)."""
+        `solve` without x0), settled and FK-checked in the kernel (where `batches` says so). On a
+        near-decomposable arm, the polished branch nearest it (_solve_nominal); a target without
+        one gets the hybrid solver's answer from its seed seeds[i], as `solve` gives it."""
+        near = self.near_chain(problem.robot)
+        if near is not None:
+            return self._nominal_batch_search(problem, near, positions, rotations, seeds)
         geom = closed_form_geometry(problem)
         m = len(positions)
         out = np.empty((m, 1, ROW_WIDTH))
@@ -438,14 +445,43 @@ class Analytic(Solver):
         success = (pe <= problem.tol) & (re <= problem.rot_tol)
         return rows[:, :6].copy(), pe, re, success, counts
 
-    def batches_branches(self, problem):
-        return self.near_chain(problem.robot) is None and has_flat_closed_form(problem.robot)
+    def _nominal_batch_search(self, problem, near, positions, rotations, seeds):
+        """batch_search on a near-decomposable arm: (q (m, 6) [rad], position error (m,) [m],
+        orientation error (m,) [rad], success (m,), nfev (m,) int: the polished branches found)."""
+        buf, counts, _ = solve_many_rows(nominal_geometry(problem, near), positions, rotations, 0)
+        rows = buf[:, 0]
+        q = rows[:, :6].copy()
+        pe = rows[:, COL_POS].copy()
+        re = rows[:, COL_ROT].copy()
+        counts = counts.copy()
+        hybrid = None
+        for i in np.flatnonzero(counts <= 0):  # none polished: the hybrid search, from the target's seed
+            hybrid = get_solver("hybrid")() if hybrid is None else hybrid
+            result = hybrid.solve_seeded(problem.aimed_at(positions[i], rotations[i]), int(seeds[i]), None)
+            q[i], pe[i], re[i], counts[i] = result.q, result.position_error, result.orientation_error, result.nfev
+        success = (pe <= problem.tol) & (re <= problem.rot_tol)
+        return q, pe, re, success, counts
 
-    def all_batch(self, problem, positions, rotations):
+    def batches_branches(self, problem):
+        """True for a full-pose template on an arm the one-call kernels take, exactly (a flat closed
+        form) or through its nominal chain (a near-decomposable arm, without collision checks)."""
+        if self.near_chain(problem.robot) is not None:
+            return problem.orientation is not None and problem.record.collision is None
+        return has_flat_closed_form(problem.robot)
+
+    def all_batch(self, problem, positions, rotations, refill=None):
         """Every branch of every target in one compiled prange call (branch order, each nearest the
         middle of the limits). Returns (row (K,) int, branch (K,) int, q (K, 6) [rad], position error
         (K,) [m], orientation error (K,) [rad], objective (K,), copies (K,) int, found (K,) bool: False
-        for the one row of a target without a branch, which reports the middle of the limits)."""
+        for the entries of a target without a reached branch; an exact closed form lists one row for
+        it, the middle of the limits). On a near-decomposable arm the call is its nominal closed form,
+        polished (_kernels.nominal.nominal_many), and a target whose rows are not solve_all's whole
+        answer (nominal.fills_in: there the spread search fills in) is answered by refill(i), a
+        callable giving target i's beekin.Solutions (solve_all's own, whose entries are spliced in at
+        the target's place); refill is required there."""
+        near = self.near_chain(problem.robot)
+        if near is not None:
+            return self._nominal_all_batch(problem, near, positions, rotations, refill)
         geom = closed_form_geometry(problem)
         m = len(positions)
         buf = np.empty((m, MAX_BRANCHES, ROW_WIDTH))
@@ -461,4 +497,46 @@ class Analytic(Solver):
         if m:
             gather_branches(buf, counts, ends - per, q, pe, re, fun, copies, row, branch)
         found = np.repeat(counts > 0, per)
+        return row, branch, q, pe, re, fun, copies, found
+
+    def _nominal_all_batch(self, problem, near, positions, rotations, refill):
+        """all_batch on a near-decomposable arm: the compiled call's rows for the targets it
+        answers whole, refill(i)'s entries for the others (in target order), in one long table."""
+        if refill is None:
+            raise InvalidInputError("all_batch on a near-decomposable arm needs refill (solve_all per target)")
+        m = len(positions)
+        buf, counts, stats = solve_many_rows(nominal_geometry(problem, near), positions, rotations, 1)
+        redo = np.flatnonzero(fills_in(counts, stats))
+        listed = {int(i): refill(int(i)) for i in redo}  # target order
+        lengths = counts.copy()
+        gathered = counts.copy()
+        for i, sols in listed.items():
+            lengths[i] = len(sols)
+            gathered[i] = 0  # (gather_branches writes one placeholder row for it, overwritten below)
+        ends = np.cumsum(lengths)
+        total = int(ends[-1]) if m else 0
+        starts = ends - lengths
+        spare = 0
+        for i, sols in listed.items():
+            buf[i, 0] = 0.0
+            if len(sols) == 0:  # its placeholder row past the table's end
+                starts[i] = total + spare
+                spare += 1
+        size = total + spare
+        q = np.empty((size, 6))
+        pe, re, fun = np.empty(size), np.empty(size), np.empty(size)
+        copies, row, branch = (np.empty(size, dtype=np.int64) for _ in range(3))
+        found = np.ones(size, dtype=bool)
+        if m:
+            gather_branches(buf, gathered, starts, q, pe, re, fun, copies, row, branch)
+        for i, sols in listed.items():
+            reached = any(r.success for r in sols)
+            for b, (r, c) in enumerate(zip(sols, sols.copies)):
+                o = starts[i] + b
+                q[o] = r.q
+                pe[o], re[o], fun[o] = r.position_error, r.orientation_error, r.fun
+                copies[o], row[o], branch[o] = len(c), i, sols.branch[b]
+                found[o] = reached
+        if spare:
+            q, pe, re, fun, copies, row, branch, found = (a[:total] for a in (q, pe, re, fun, copies, row, branch, found))
         return row, branch, q, pe, re, fun, copies, found

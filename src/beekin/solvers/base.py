@@ -142,9 +142,10 @@ class Solver:
         """Whether all_batch lists every branch of many full poses like `problem`'s in one call."""
         return False
 
-    def all_batch(self, problem: IKProblem, positions: np.ndarray, rotations: np.ndarray):
+    def all_batch(self, problem: IKProblem, positions: np.ndarray, rotations: np.ndarray, refill=None):
         """Every branch of every target in one compiled call (solvers whose batches_branches is
-        True; see Analytic.all_batch)."""
+        True; see Analytic.all_batch); refill(i): target i's solve_all, for the targets that call
+        leaves to it."""
         raise NotImplementedError(f"solver {self.name!r} does not list branches in batches")
 
     # ------------------------------------------------------------------ what the comparison reads

@@ -19,7 +19,7 @@ import numpy as np
 from .._kernels.analytic import MAX_BRANCHES
 from .._kernels.analytic_batch import ROW_WIDTH, pack_geometry
 from .._kernels.nominal import (NOMINAL_LIMIT, STAT_MERGED, STAT_NOMINAL, STAT_OUTSIDE, STAT_SINGULAR, STAT_UNCONVERGED, STATS,
-                                nominal_pose, polished_branches)
+                                nominal_many, nominal_pose, polished_branches)
 from .._validate import MAX_POSITION
 from ..exceptions import RobotModelError
 from ..kinematics.decompose import NEAR_ANGLE_TOL, NEAR_LENGTH_TOL, NearDecomposition, decompose, near_decompose
@@ -142,6 +142,29 @@ def solve_rows(geometry: NominalGeometry, position: np.ndarray, rotation: np.nda
     stats = np.zeros(STATS, dtype=np.int64)
     k = nominal_pose(geometry.nominal, geometry.true, geometry.reverse, position, rotation, ref, mode, rows, stats)
     return rows, k, stats
+
+
+def solve_many_rows(geometry: NominalGeometry, positions: np.ndarray, rotations: np.ndarray, mode: int):
+    """One compiled parallel call (_kernels.nominal.nominal_many) for m targets, positions (m, 3)
+    [m], rotations (m, 3, 3), no reference: (rows (m, MAX_BRANCHES, ROW_WIDTH) for mode 1, (m, 1,
+    ROW_WIDTH) for mode 0, counts (m,) int64, stats (m, STATS) int64), each target's as solve_rows
+    gives them (its rows past its count, and all of a target without one, unwritten)."""
+    m = len(positions)
+    rows = np.empty((m, MAX_BRANCHES if mode == 1 else 1, ROW_WIDTH))
+    counts = np.empty(m, dtype=np.int64)
+    stats = np.zeros((m, STATS), dtype=np.int64)
+    nominal_many(geometry.nominal, geometry.true, geometry.reverse, np.ascontiguousarray(positions, dtype=np.float64),
+                 np.ascontiguousarray(rotations, dtype=np.float64), rows, counts, stats, mode)
+    return rows, counts, stats
+
+
+def fills_in(counts: np.ndarray, stats: np.ndarray) -> np.ndarray:
+    """(m,) bool: the targets whose nominal rows (counts (m,), stats (m, STATS), as solve_many_rows
+    gives them) are not solve_all's whole answer: a branch that did not converge, two merged, a pose
+    near a singularity of the nominal chain, or no row (none found, or a target the compiled call
+    refuses), where beekin.multi's _polished runs the spread search as well or answers otherwise."""
+    return ((counts <= 0) | (stats[:, STAT_UNCONVERGED] > 0) | (stats[:, STAT_MERGED] > 0)
+            | (stats[:, STAT_SINGULAR] > 0))
 
 
 _POLISHED: "weakref.WeakKeyDictionary" = weakref.WeakKeyDictionary()
