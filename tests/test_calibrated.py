@@ -11,6 +11,7 @@ import numpy as np
 import pytest
 
 import beekin
+from beekin._seeding import kernel_seeds
 from beekin._kernels.multistart import distinct_rows
 from beekin.exceptions import RobotModelError
 from beekin.kinematics.decompose import decompose, decompose_frames, near_decompose, nominal_packed
@@ -288,13 +289,18 @@ def test_solve_all_batch_is_solve_all_target_by_target(arm):
             assert np.abs(fk_ref(table.q[o]) - poses[i])[:3].max() <= 1e-10
     assert filled >= 2 and not table.success[table.row == 7].any()
     assert table.success[table.row != 7].all()
-    # solve_batch: the polished branch nearest the middle, as solve gives it; the unreachable target unsolved
+    # solve_batch: the polished branch nearest the middle, as solve gives it; where there is none, the
+    # hybrid's answer from the target's own seed (as solve's fallback from that seed)
     batch = beekin.solve_batch(robot, poses=poses, solver="analytic", seed=3, workers=2, tol=1e-10, rot_tol=1e-10)
+    seeds = kernel_seeds(3, len(poses))
+    fallback = 0
     for i in range(len(poses)):
-        if i == 7:
-            assert not batch.success[i]
-            continue
         single = ik.solve(poses[i], seed=3)
+        if single.params["route"] == FALLBACK_ROUTE:
+            fallback += 1
+            single = get_solver("hybrid")().solve_seeded(ik.problem(poses[i]), int(seeds[i]))
         np.testing.assert_array_equal(batch.q[i], single.q)
         assert batch.position_error[i] == single.position_error and batch.success[i] == single.success
-        assert np.abs(fk_ref(batch.q[i]) - poses[i])[:3].max() <= 1e-10
+        if i != 7:
+            assert np.abs(fk_ref(batch.q[i]) - poses[i])[:3].max() <= 1e-10
+    assert fallback >= 1 and not batch.success[7]
