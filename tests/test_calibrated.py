@@ -289,6 +289,13 @@ def test_solve_all_batch_is_solve_all_target_by_target(arm):
             assert np.abs(fk_ref(table.q[o]) - poses[i])[:3].max() <= 1e-10
     assert filled >= 2 and not table.success[table.row == 7].any()
     assert table.success[table.row != 7].all()
+    # a Generator seed: each target's seed drawn in target order, as the per-target loop draws them
+    drawn = beekin.solve_all_batch(robot, poses=poses[:12], seed=np.random.default_rng(4), tol=1e-10, rot_tol=1e-10)
+    loop = beekin.solve_all_batch(robot, poses=poses[:12], seed=np.random.default_rng(4), distinct_tol=1e-3,
+                                  tol=1e-10, rot_tol=1e-10)  # (a solve_all option stated: the per-target loop)
+    for name in ("row", "branch", "q", "position_error", "success", "copies", "fun"):
+        np.testing.assert_array_equal(getattr(drawn, name), getattr(loop, name))
+    assert drawn.warnings == loop.warnings
     # solve_batch: the polished branch nearest the middle, as solve gives it; where there is none, the
     # hybrid's answer from the target's own seed (as solve's fallback from that seed)
     batch = beekin.solve_batch(robot, poses=poses, solver="analytic", seed=3, workers=2, tol=1e-10, rot_tol=1e-10)

@@ -6,11 +6,12 @@ from __future__ import annotations
 
 import os
 import time
+from concurrent.futures import ThreadPoolExecutor
 from typing import Callable
 
 import numpy as np
 
-from . import _validate
+from . import _seeding, _validate
 from ._kernels.threads import set_threads
 from .exceptions import InvalidInputError
 
@@ -277,16 +278,30 @@ def solve_all_batch(robot, positions=None, orientations=None, *, poses=None, rpy
         warnings = {}
         complete = [instance.lists_every_branch(template)]
 
-        def refill(i: int, record: bool = True):  # a target the compiled call leaves to solve_all
-            found = ik.solve_all(positions[i], rotations[i], seed=seed)
-            if record:
-                complete[0] = complete[0] and found.complete
-                if found.warning:
-                    warnings[i] = found.warning
+        def refill(indices) -> list:
+            """solve_all of the targets `indices` the compiled call leaves to it, on `workers` threads
+            (each target's answer its own: its seed drawn in target order from a Generator seed, as
+            the per-target loop draws it)."""
+            seeds = [seed] * len(positions)
+            if isinstance(seed, np.random.Generator):
+                seeds = [_seeding.root_entropy(seed) for _ in range(len(positions))]
+
+            def one(i):
+                return ik.solve_all(positions[i], rotations[i], seed=seeds[i])
+
+            if workers == 1 or len(indices) < 2:
+                found = [one(i) for i in indices]
+            else:
+                with ThreadPoolExecutor(max_workers=min(workers, len(indices))) as pool:
+                    found = list(pool.map(one, indices))
+            for i, sols in zip(indices, found):
+                complete[0] = complete[0] and sols.complete
+                if sols.warning:
+                    warnings[i] = sols.warning
             return found
 
         instance.all_batch(template, positions[:1], rotations[:1],  # compiled or loaded before the clock starts
-                           refill=lambda i: refill(i, False))
+                           refill=lambda indices: [ik.solve_all(positions[i], rotations[i], seed=0) for i in indices])
         previous = set_threads(workers)
         try:
             start = time.perf_counter()

@@ -476,9 +476,10 @@ class Analytic(Solver):
         for the entries of a target without a reached branch; an exact closed form lists one row for
         it, the middle of the limits). On a near-decomposable arm the call is its nominal closed form,
         polished (_kernels.nominal.nominal_many), and a target whose rows are not solve_all's whole
-        answer (nominal.fills_in: there the spread search fills in) is answered by refill(i), a
-        callable giving target i's beekin.Solutions (solve_all's own, whose entries are spliced in at
-        the target's place); refill is required there."""
+        answer (nominal.fills_in: there the spread search fills in) is answered by refill, a callable
+        taking those targets' indices (a list, ascending) and giving their beekin.Solutions in that
+        order (solve_all's own; their entries are spliced in at each target's place); refill is
+        required there."""
         near = self.near_chain(problem.robot)
         if near is not None:
             return self._nominal_all_batch(problem, near, positions, rotations, refill)
@@ -507,7 +508,7 @@ class Analytic(Solver):
         m = len(positions)
         buf, counts, stats = solve_many_rows(nominal_geometry(problem, near), positions, rotations, 1)
         redo = np.flatnonzero(fills_in(counts, stats))
-        listed = {int(i): refill(int(i)) for i in redo}  # target order
+        listed = dict(zip(redo.tolist(), refill(redo.tolist()) if len(redo) else []))  # target order
         lengths = counts.copy()
         gathered = counts.copy()
         for i, sols in listed.items():

@@ -144,7 +144,7 @@ class Solver:
 
     def all_batch(self, problem: IKProblem, positions: np.ndarray, rotations: np.ndarray, refill=None):
         """Every branch of every target in one compiled call (solvers whose batches_branches is
-        True; see Analytic.all_batch); refill(i): target i's solve_all, for the targets that call
+        True; see Analytic.all_batch); refill(indices): the solve_all of the targets that call
         leaves to it."""
         raise NotImplementedError(f"solver {self.name!r} does not list branches in batches")
 
