@@ -46,6 +46,7 @@ import beekin
 sys.path.insert(0, os.path.dirname(__file__))
 from solve_all_coverage import branch_gap, ground_truth, polished  # noqa: E402  (the ground truth; internals)
 
+from beekin._kernels.threads import set_threads  # noqa: E402
 from beekin.solvers.nominal import fills_in, nominal_chain, nominal_geometry, solve_many_rows  # noqa: E402
 
 TARGET_US = 25.0
@@ -158,6 +159,17 @@ def batch(args) -> None:
                                        poses[:, :3, :3].copy(), 1)
     print(f"poses where the spread search fills in (solved by solve_all one by one): "
           f"{int(fills_in(counts, stats).sum())}/{args.batch}")
+    geometry = nominal_geometry(problem, nominal_chain(robot))
+    for workers in (2, 1):  # the compiled call alone, every pose (what the table costs without the fill-in)
+        previous = set_threads(workers)
+        try:
+            start = time.perf_counter()
+            solve_many_rows(geometry, poses[:, :3, 3].copy(), poses[:, :3, :3].copy(), 1)
+            wall = time.perf_counter() - start
+        finally:
+            set_threads(previous)
+        print(f"{'compiled call alone, ' + str(workers) + ' thr':26s} {args.batch / wall:10.0f} poses/s  ({wall:.3f} s)"
+              "  (the fill-in poses' solve_all left out)")
     for label in [k for k in runs if not k.endswith(" wall")]:
         wall = runs[label + " wall"]
         table = runs[label]
