@@ -6,11 +6,12 @@ from __future__ import annotations
 
 import os
 import time
+from concurrent.futures import ThreadPoolExecutor
 from typing import Callable
 
 import numpy as np
 
-from . import _validate
+from . import _seeding, _validate
 from ._kernels.threads import set_threads
 from .exceptions import InvalidInputError
 
@@ -258,7 +259,10 @@ def solve_all_batch(robot, positions=None, orientations=None, *, poses=None, rpy
     quaternions in `quat_order`, or poses (m, 4, 4), or ``rpy=`` / ``rotvec=`` (m, 3) [rad]. A
     closed-form solver (solver "analytic") solves every target in one compiled parallel call
     (`workers` threads, default all cores); entries equal solve_all's target by target, in its
-    order (branch order, each branch's copy nearest the middle of the limits). Any other solver,
+    order (branch order, each branch's copy nearest the middle of the limits). On a calibrated
+    (near-decomposable) arm that call is the nominal closed form, polished, and the targets where
+    solve_all's spread search fills in (docs/robots.md) are solved by solve_all one by one, with
+    `seed`, their entries and warnings in the table; `complete` is then False. Any other solver,
     or any further solve_all option in `options` (max_solutions, q_ref, x0, attempts, ...), runs
     solve_all target by target with that seed and those options.
     """
@@ -271,17 +275,44 @@ def solve_all_batch(robot, positions=None, orientations=None, *, poses=None, rpy
     instance = ik.solver
     template = None if rotations is None else ik.problem_at(positions[0], rotations[0])
     if template is not None and not options and not shared and not params and instance.batches_branches(template):
-        instance.all_batch(template, positions[:1], rotations[:1])  # compiled or loaded before the clock starts
+        warnings = {}
+        complete = [instance.lists_every_branch(template)]
+
+        def refill(indices) -> list:
+            """solve_all of the targets `indices` the compiled call leaves to it, on `workers` threads
+            (each target's answer its own: its seed drawn in target order from a Generator seed, as
+            the per-target loop draws it)."""
+            seeds = [seed] * len(positions)
+            if isinstance(seed, np.random.Generator):
+                seeds = [_seeding.root_entropy(seed) for _ in range(len(positions))]
+
+            def one(i):
+                return ik.solve_all(positions[i], rotations[i], seed=seeds[i])
+
+            if workers == 1 or len(indices) < 2:
+                found = [one(i) for i in indices]
+            else:
+                with ThreadPoolExecutor(max_workers=min(workers, len(indices))) as pool:
+                    found = list(pool.map(one, indices))
+            for i, sols in zip(indices, found):
+                complete[0] = complete[0] and sols.complete
+                if sols.warning:
+                    warnings[i] = sols.warning
+            return found
+
+        instance.all_batch(template, positions[:1], rotations[:1],  # compiled or loaded before the clock starts
+                           refill=lambda indices: [ik.solve_all(positions[i], rotations[i], seed=0) for i in indices])
         previous = set_threads(workers)
         try:
             start = time.perf_counter()
-            row, branch, q, pe, re, fun, copies, _found = instance.all_batch(template, positions, rotations)
+            row, branch, q, pe, re, fun, copies, _found = instance.all_batch(template, positions, rotations,
+                                                                             refill=refill)
             total = time.perf_counter() - start
         finally:
             set_threads(previous)
         success = (pe <= template.tol) & (re <= template.rot_tol)
         return SolutionTable(row, branch, q, pe, re, success, copies, fun, total, instance.name,
-                             template.robot.name, True)
+                             template.robot.name, complete[0], warnings)
     rows, branches, qs, pes, res, oks, copies, funs = [], [], [], [], [], [], [], []
     complete = True
     warnings = {}
