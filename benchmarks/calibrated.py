@@ -146,14 +146,14 @@ def batch(args) -> None:
         runs[label] = beekin.solve_all_batch(robot, poses=poses, workers=workers, **options)
         runs[label + " wall"] = time.perf_counter() - start
     start = time.perf_counter()
-    runs["per-target loop (before)"] = beekin.solve_all_batch(robot, poses=poses, distinct_tol=1e-3, **options)
-    runs["per-target loop (before) wall"] = time.perf_counter() - start
+    runs["per-target loop"] = beekin.solve_all_batch(robot, poses=poses, distinct_tol=1e-3, **options)
+    runs["per-target loop wall"] = time.perf_counter() - start
     for workers in (2, 1):
         start = time.perf_counter()
         beekin.solve_all_batch(textbook, poses=exact, workers=workers, **options)
         runs[f"textbook UR5, {workers} thread{'s' if workers > 1 else ''}"] = None
         runs[f"textbook UR5, {workers} thread{'s' if workers > 1 else ''} wall"] = time.perf_counter() - start
-    before = runs["per-target loop (before)"]
+    before = runs["per-target loop"]
     problem = beekin.IK(robot, solver="analytic", tol=1e-10, rot_tol=1e-10).problem(poses[0])
     _, counts, stats = solve_many_rows(nominal_geometry(problem, nominal_chain(robot)), poses[:, :3, 3].copy(),
                                        poses[:, :3, :3].copy(), 1)
@@ -208,7 +208,7 @@ def main() -> None:
           f"{args.poses} poses; ground truth {args.truth} LM starts per pose; tol = rot_tol = 1e-10")
     print(f"{'arm':15s} {'route':17s} {'coverage':>18s} {'max FK err':>10s} {'filled':>7s} "
           f"{'median us':>9s} {'mean us':>9s} {'p90 us':>9s} {'p99 us':>9s}")
-    columns = ["analytic", "default"] + ([] if args.no_spread else ["spread (before)"])
+    columns = ["analytic", "default"] + ([] if args.no_spread else ["spread search"])
     exact_column = "textbook arm"  # the uncalibrated arm's exact closed form (solver="analytic"), same q, same run
     for family, make in BASES.items():
         stats = {c: {"t": [], "hit": 0, "err": 0.0, "filled": 0} for c in columns + [exact_column]}
@@ -218,7 +218,7 @@ def main() -> None:
             robot = calibrated(make(), args.seed + 100 * a + 1)
             iks = {"analytic": beekin.IK(robot, solver="analytic", tol=1e-10, rot_tol=1e-10),
                    "default": beekin.IK(robot, tol=1e-10, rot_tol=1e-10), exact_column: exact}
-            iks["spread (before)"] = iks["default"]
+            iks["spread search"] = iks["default"]
             rng = np.random.default_rng(args.seed + a)
             qs = [robot.lower + rng.random(6) * (robot.upper - robot.lower) for _ in range(args.poses)]
             poses = [beekin.fk(robot, q) for q in qs]
