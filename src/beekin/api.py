@@ -5,20 +5,15 @@ solve_all_batch, every solution of many targets in one table."""
 from __future__ import annotations
 
 import os
-import time
-from concurrent.futures import ThreadPoolExecutor
 from typing import Callable
 
-import numpy as np
 
-from . import _seeding, _validate
-from ._kernels.threads import set_threads
+from . import _validate
 from .exceptions import InvalidInputError
 
 from .batch import BatchResult
 from .ik import cached
-from .multi import SolutionTable, Solutions
-from .robot.library import load_robot
+from .multi import SolutionTable, Solutions, solution_table
 from .targets import stacked_targets
 from .path import PathResult
 from .result import IKResult
@@ -272,69 +267,5 @@ def solve_all_batch(robot, positions=None, orientations=None, *, poses=None, rpy
     shared = {k: options.pop(k) for k in _IK_OPTIONS if k in options}  # the IK's own options
     params = {k: options.pop(k) for k in list(options) if k not in _SOLVE_ALL_OPTIONS}  # the solver's
     ik = cached(robot, solver, tol, rot_tol, orientation_weight, position_weight, tool, params=params, **shared)
-    instance = ik.solver
-    template = None if rotations is None else ik.problem_at(positions[0], rotations[0])
-    if template is not None and not options and not shared and not params and instance.batches_branches(template):
-        warnings = {}
-        complete = [instance.lists_every_branch(template)]
-
-        def refill(indices) -> list:
-            """solve_all of the targets `indices` the compiled call leaves to it, on `workers` threads
-            (each target's answer its own: its seed drawn in target order from a Generator seed, as
-            the per-target loop draws it)."""
-            seeds = [seed] * len(positions)
-            if isinstance(seed, np.random.Generator):
-                seeds = [_seeding.root_entropy(seed) for _ in range(len(positions))]
-
-            def one(i):
-                return ik.solve_all(positions[i], rotations[i], seed=seeds[i])
-
-            if workers == 1 or len(indices) < 2:
-                found = [one(i) for i in indices]
-            else:
-                with ThreadPoolExecutor(max_workers=min(workers, len(indices))) as pool:
-                    found = list(pool.map(one, indices))
-            for i, sols in zip(indices, found):
-                complete[0] = complete[0] and sols.complete
-                if sols.warning:
-                    warnings[i] = sols.warning
-            return found
-
-        instance.all_batch(template, positions[:1], rotations[:1],  # compiled or loaded before the clock starts
-                           refill=lambda indices: [ik.solve_all(positions[i], rotations[i], seed=0) for i in indices])
-        previous = set_threads(workers)
-        try:
-            start = time.perf_counter()
-            row, branch, q, pe, re, fun, copies, _found = instance.all_batch(template, positions, rotations,
-                                                                             refill=refill)
-            total = time.perf_counter() - start
-        finally:
-            set_threads(previous)
-        success = (pe <= template.tol) & (re <= template.rot_tol)
-        return SolutionTable(row, branch, q, pe, re, success, copies, fun, total, instance.name,
-                             template.robot.name, complete[0], warnings)
-    rows, branches, qs, pes, res, oks, copies, funs = [], [], [], [], [], [], [], []
-    complete = True
-    warnings = {}
-    start = time.perf_counter()
-    for i in range(len(positions)):
-        found = ik.solve_all(positions[i], None if rotations is None else rotations[i], seed=seed, **options)
-        complete = complete and found.complete
-        if found.warning:
-            warnings[i] = found.warning
-        for b, r in zip(found.branch, found):
-            rows.append(i)
-            branches.append(b)
-            qs.append(r.q)
-            pes.append(r.position_error)
-            res.append(r.orientation_error)
-            oks.append(r.success)
-            funs.append(r.fun)
-        copies += [len(c) for c in found.copies]
-    total = time.perf_counter() - start
-    n = load_robot(robot).dof
-    return SolutionTable(np.asarray(rows, dtype=np.int64), np.asarray(branches, dtype=np.int64),
-                         np.asarray(qs, dtype=float).reshape(-1, n), np.asarray(pes, dtype=float),
-                         None if rotations is None else np.asarray(res, dtype=float), np.asarray(oks, dtype=bool),
-                         np.asarray(copies, dtype=np.int64), np.asarray(funs, dtype=float), total, solver,
-                         load_robot(robot).name, complete, warnings)
+    return solution_table(ik, positions, rotations, seed=seed, workers=workers,
+                          one_call=not options and not shared and not params, options=options)

@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import dataclasses
 import time
+from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
 
 import numpy as np
@@ -316,3 +317,87 @@ class SolutionTable:
 
     def __len__(self) -> int:
         return len(self.row)
+
+
+def solution_table(ik, positions: np.ndarray, rotations: np.ndarray | None, *, seed, workers: int, one_call: bool,
+                   options: dict) -> SolutionTable:
+    """beekin.solve_all_batch with its IK: every solution of the validated targets positions (m, 3)
+    [m], rotations (m, 3, 3) or None. Where one_call (no option beyond the IK's own) and the solver
+    lists every branch of many full poses in one compiled call (Solver.batches_branches), that call
+    on `workers` threads; else solve_all target by target with `seed` and `options`."""
+    template = None if rotations is None else ik.problem_at(positions[0], rotations[0])
+    if one_call and template is not None and ik.solver.batches_branches(template):
+        return _table_in_one_call(ik, template, positions, rotations, seed, workers)
+    return _table_by_target(ik, positions, rotations, seed, options)
+
+
+def _table_in_one_call(ik, template, positions, rotations, seed, workers: int) -> SolutionTable:
+    """The solver's all_batch on `workers` threads; the targets it leaves to solve_all (a
+    calibrated arm's poses where the spread search fills in) solved by solve_all on as many
+    threads, each with its own seed (drawn in target order from a Generator seed, as the per-target
+    loop draws it), their warnings and completeness in the table."""
+    from ._kernels.threads import set_threads
+
+    instance = ik.solver
+    warnings = {}
+    complete = [instance.lists_every_branch(template)]
+
+    def refill(indices) -> list:
+        seeds = [seed] * len(positions)
+        if isinstance(seed, np.random.Generator):
+            seeds = [_seeding.root_entropy(seed) for _ in range(len(positions))]
+
+        def one(i):
+            return ik.solve_all(positions[i], rotations[i], seed=seeds[i])
+
+        if workers == 1 or len(indices) < 2:
+            found = [one(i) for i in indices]
+        else:
+            with ThreadPoolExecutor(max_workers=min(workers, len(indices))) as pool:
+                found = list(pool.map(one, indices))
+        for i, sols in zip(indices, found):
+            complete[0] = complete[0] and sols.complete
+            if sols.warning:
+                warnings[i] = sols.warning
+        return found
+
+    instance.all_batch(template, positions[:1], rotations[:1],  # compiled or loaded before the clock starts
+                       refill=lambda indices: [ik.solve_all(positions[i], rotations[i], seed=0) for i in indices])
+    previous = set_threads(workers)
+    try:
+        start = time.perf_counter()
+        row, branch, q, pe, re, fun, copies, _found = instance.all_batch(template, positions, rotations, refill=refill)
+        total = time.perf_counter() - start
+    finally:
+        set_threads(previous)
+    success = (pe <= template.tol) & (re <= template.rot_tol)
+    return SolutionTable(row, branch, q, pe, re, success, copies, fun, total, instance.name, template.robot.name,
+                         complete[0], warnings)
+
+
+def _table_by_target(ik, positions, rotations, seed, options: dict) -> SolutionTable:
+    """solve_all target by target, with `seed` and the further solve_all `options`, in long format."""
+    rows, branches, qs, pes, res, oks, copies, funs = [], [], [], [], [], [], [], []
+    complete = True
+    warnings = {}
+    start = time.perf_counter()
+    for i in range(len(positions)):
+        found = ik.solve_all(positions[i], None if rotations is None else rotations[i], seed=seed, **options)
+        complete = complete and found.complete
+        if found.warning:
+            warnings[i] = found.warning
+        for b, r in zip(found.branch, found):
+            rows.append(i)
+            branches.append(b)
+            qs.append(r.q)
+            pes.append(r.position_error)
+            res.append(r.orientation_error)
+            oks.append(r.success)
+            funs.append(r.fun)
+        copies += [len(c) for c in found.copies]
+    total = time.perf_counter() - start
+    return SolutionTable(np.asarray(rows, dtype=np.int64), np.asarray(branches, dtype=np.int64),
+                         np.asarray(qs, dtype=float).reshape(-1, ik.robot.dof), np.asarray(pes, dtype=float),
+                         None if rotations is None else np.asarray(res, dtype=float), np.asarray(oks, dtype=bool),
+                         np.asarray(copies, dtype=np.int64), np.asarray(funs, dtype=float), total, ik.solver.name,
+                         ik.robot.name, complete, warnings)
