@@ -166,6 +166,21 @@ _REVOLUTE = np.zeros(N, dtype=np.int8)  # the joint types (the closed form cover
 
 
 @nb.njit(cache=True, nogil=True)
+def refuses_target(geom, position, rotation) -> bool:
+    """Whether the one-call kernels refuse the target position (3,) [m], rotation (3, 3): a
+    rotation that is not proper orthonormal to 1e-13, or a coordinate beyond geom's largest
+    position (the caller's general route then says why in one line)."""
+    defect, det = rotation_defect(rotation)
+    if not (defect <= 1e-13 and det > 0.0):
+        return True
+    lim = geom[_MAX_POSITION]
+    for r in range(3):
+        if not abs(position[r]) <= lim:
+            return True
+    return False
+
+
+@nb.njit(cache=True, nogil=True)
 def solve_pose(geom, position, rotation, ref, mode, out):
     """Every closed-form branch of one tool-point target: position (3,) [m], rotation (3, 3).
 
@@ -177,13 +192,8 @@ def solve_pose(geom, position, rotation, ref, mode, out):
     out (MAX_BRANCHES, ROW_WIDTH), see the module. Returns the rows written (0: no branch within
     reach and the limits), or BAD_TARGET (nothing written) for a target the fast path refuses.
     """
-    defect, det = rotation_defect(rotation)
-    lim = geom[_MAX_POSITION]
-    if not (defect <= 1e-13 and det > 0.0):
+    if refuses_target(geom, position, rotation):
         return BAD_TARGET
-    for r in range(3):
-        if not abs(position[r]) <= lim:
-            return BAD_TARGET
     work = np.empty(WORK_SIZE)
     order = np.empty(MAX_BRANCHES, dtype=np.int64)
     k = _branches(geom, position, rotation, work)

@@ -22,13 +22,12 @@ import numpy as np
 from .analytic import (FAMILY_SPHERICAL_TWO_INTERSECTING, FAMILY_SPHERICAL_TWO_PARALLEL,
                        FAMILY_THREE_PARALLEL_TWO_INTERSECTING, MAX_BRANCHES, POSE_COLUMNS, _into_limits)
 from .analytic_geo import FAMILY_SPHERICAL
-from .analytic_batch import (_CHECK_TOL, _FAMILY, _MAX_POSITION, _TOOL, _W_MARGIN, _W_POSTURE, _W_SOLS, _W_T, BAD_TARGET, CHUNKS,
+from .analytic_batch import (_CHECK_TOL, refuses_target, _FAMILY, _TOOL, _W_MARGIN, _W_POSTURE, _W_SOLS, _W_T, BAD_TARGET, CHUNKS,
                              N, WORK_SIZE, _flange_into, _rows_into, _unpack, family_branches)
 from .fk import fk_pose_scalars
 from .jacobian import fk_jacobian_into
 from .lm import damped_solve
 from .newton import pose_error_into
-from .rotation import rotation_defect
 from .subproblems import cross, norm, rotate, sp4
 
 NOMINAL_LIMIT = 2.0 * np.pi  # [rad] the nominal chain's limits, every joint: none in effect (its branches come in
@@ -380,13 +379,8 @@ def nominal_pose(nominal, true, reverse, position, rotation, ref, mode, out, sta
 def _nominal_pose_into(nominal, true, reverse, position, rotation, ref, mode, out, stats, work, order, scratch):
     """nominal_pose with its scratch given: work (WORK_SIZE,) float64, order (MAX_BRANCHES,) int64,
     scratch (POSE_SCRATCH,) float64 (allocated once per chunk of a batch)."""
-    defect, det = rotation_defect(rotation)
-    lim = true[_MAX_POSITION]
-    if not (defect <= 1e-13 and det > 0.0):
+    if refuses_target(true, position, rotation):
         return BAD_TARGET
-    for r in range(3):
-        if not abs(position[r]) <= lim:
-            return BAD_TARGET
     T = work[_W_T:_W_T + 16].reshape((4, 4))
     _flange_into(position, rotation, true[_TOOL:_TOOL + 3], T)
     sols = work[_W_SOLS:_W_T].reshape((MAX_BRANCHES, N + POSE_COLUMNS))
