@@ -11,7 +11,7 @@ PACKAGE = SRC / "beekin"
 
 # Lowest first: a module may import its own level or any level below it.
 LAYERS = [
-    ["beekin.exceptions", "beekin._version"],
+    ["beekin.exceptions", "beekin._version", "beekin._lazy"],
     ["beekin._optional"],
     ["beekin._validate", "beekin.orientation", "beekin._files", "beekin._cluster"],
     ["beekin.robot"],

@@ -6,8 +6,9 @@ package that needs no numpy (``catalogue``, what `beekin robots` lists) is impor
 
 from __future__ import annotations
 
-import importlib
 from typing import TYPE_CHECKING
+
+from .._lazy import lazy_names
 
 _EXPORTS = {
     "Robot": "model", "from_dh": "model", "REVOLUTE": "model", "PRISMATIC": "model",
@@ -22,18 +23,7 @@ __all__ = ["Robot", "from_dh", "load_robot", "robot_names", "REVOLUTE", "PRISMAT
            "load_urdf_string", "load_mjcf", "load_sdf", "from_chain", "ChainJoint"]
 
 
-def __getattr__(name: str):
-    """A public name, imported from its module on first use and kept in this package afterwards."""
-    module = _EXPORTS.get(name)
-    if module is None:
-        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
-    value = getattr(importlib.import_module(f"{__name__}.{module}"), name)
-    globals()[name] = value
-    return value
-
-
-def __dir__() -> list[str]:
-    return sorted(set(globals()) | set(__all__))
+__getattr__, __dir__ = lazy_names(__name__, _EXPORTS, __all__)
 
 
 if TYPE_CHECKING:  # what static tools see: the same names, imported eagerly

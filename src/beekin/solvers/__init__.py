@@ -3,9 +3,9 @@ on first use: by ``get_solver(name)``, or by naming its class here (PEP 562)."""
 
 from __future__ import annotations
 
-import importlib
 from typing import TYPE_CHECKING
 
+from .._lazy import lazy_names
 from .base import REGISTRY, Solver, get_solver, solver_names
 from .parameters import SolverParams
 
@@ -15,18 +15,7 @@ _EXPORTS = {"ModifiedABC": "modified_abc", "ModifiedABCParams": "modified_abc", 
 __all__ = ["REGISTRY", "Solver", "SolverParams", "get_solver", "solver_names", "ModifiedABC", "ModifiedABCParams", "Hybrid", "HybridParams"]
 
 
-def __getattr__(name: str):
-    """A solver class, imported from its module on first use and kept in this package afterwards."""
-    module = _EXPORTS.get(name)
-    if module is None:
-        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
-    value = getattr(importlib.import_module(f"{__name__}.{module}"), name)
-    globals()[name] = value
-    return value
-
-
-def __dir__() -> list[str]:
-    return sorted(set(globals()) | set(__all__))
+__getattr__, __dir__ = lazy_names(__name__, _EXPORTS, __all__)
 
 
 if TYPE_CHECKING:  # what static tools see: the same names, imported eagerly
