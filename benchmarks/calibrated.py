@@ -46,6 +46,8 @@ import beekin
 sys.path.insert(0, os.path.dirname(__file__))
 from solve_all_coverage import branch_gap, ground_truth, polished  # noqa: E402  (the ground truth; internals)
 
+# internals, for the row labelled "compiled call alone" (the batch kernel without the fill-in) and the
+# count of poses that need the fill-in; every other figure comes from the public calls
 from beekin._kernels.threads import set_threads  # noqa: E402
 from beekin.solvers.nominal import fills_in, nominal_chain, nominal_geometry, solve_many_rows  # noqa: E402
 
