@@ -135,7 +135,7 @@ class _SharedField:
         message = REACHED if d["success"] else f"{missed}: position error {pe:.3g} m, orientation error {re:.3g} rad"
         d.update(time_s=time_s, robot=robot, tol=tol, rot_tol=rot_tol, message=message, joint_names=joint_names,
                  params=dict(params), history=np.array([d["fun"]]), solver=solver, nfev=nfev, nit=nit)
-        del d["_shared"]
+        d.pop("_shared", None)  # (another thread may have read a field first)
         return d[self.name]
 
 
