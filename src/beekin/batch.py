@@ -31,6 +31,8 @@ class BatchResult:
         min_clearance: (m,) smallest signed distance [m] over the checked collision pairs at q (inf
         when no pair is checked), collision_free: (m,) bool, min_clearance >= the scene's margin
         (success needs it): both None without a scene or self-collision checks.
+        goal_errors: (m, G, 2) for an IK of goals, each goal's errors (position-like [m], angular
+        [rad], NaN where it has none; see beekin.goals.GoalReport), goal_names (G,): None otherwise.
     """
 
     q: np.ndarray
@@ -44,6 +46,8 @@ class BatchResult:
     robot: str
     min_clearance: np.ndarray | None = None
     collision_free: np.ndarray | None = None
+    goal_errors: np.ndarray | None = None
+    goal_names: tuple | None = None
 
     def __len__(self) -> int:
         return len(self.success)

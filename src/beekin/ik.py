@@ -22,7 +22,7 @@ from types import MappingProxyType
 
 import numpy as np
 
-from . import _validate, targets
+from . import _validate, targets as target_forms
 from .batch import run_batch
 from .exceptions import InvalidInputError
 from .kinematics.fk import fk as _fk
@@ -31,6 +31,7 @@ from .path import run_path
 from .problem import IKProblem
 from .robot.library import load_robot
 from .robot.model import Robot
+from .robot.tree import RobotTree
 from .scene import Scene, as_scene
 from .solvers.base import Solver, get_solver
 from .solvers import hybrid as _default_solver  # noqa: F401  (the default solver, imported with IK: the
@@ -56,7 +57,16 @@ class IK:
             afterwards needs a new IK, see `replace`); self_collision: check the robot against
             itself; geometry: the robot's collision shapes (default its file's <collision>).
             With either check on, success needs collision_free.
-        **params: the solver's hyper-parameters (e.g. max_starts=500, time_limit=0.01).
+        goals: instead of one target per call, goals on any links of the robot (beekin.goals: Pose,
+            Position, Orientation, Axis, Direction, LookAt, Bounds, Joint), solved together by the
+            hybrid (a bee colony and Levenberg-Marquardt on their stacked, weighted residual); a
+            RobotTree (a robot of several tips, beekin.load_robot(file, tips=[...])) needs them.
+            `solve(targets=...)` aims them anew per call. frozen: {joint name: value [rad or m]}
+            held fixed, out of the search. With goals, orientation_weight / position_weight scales
+            the angular residuals, and tool, q_ref, the secondary weights, scene, self_collision
+            and geometry are refused.
+        **params: the solver's hyper-parameters (e.g. max_starts=500, time_limit=0.01); with goals:
+            iterations, sources, cycles, patience, time_limit (beekin.goal_search.PARAMETERS).
 
     An IK is immutable, pickles (the copy is built anew from its robot and options) and may be
     called from several threads at once (every call allocates its own scratch).
@@ -65,8 +75,15 @@ class IK:
     def __init__(self, robot, *, solver: str = "hybrid", tol: float = 1e-6, rot_tol: float = 1e-6,
                  orientation_weight: float = 0.1, position_weight: float = 1.0, tool=None, q_ref=None,
                  posture_weight: float = 0.0, limit_margin_weight: float = 0.0, scene=None,
-                 self_collision: bool = False, geometry=None, **params) -> None:
+                 self_collision: bool = False, geometry=None, goals=None, frozen=None, **params) -> None:
         robot = load_robot(robot)
+        self._goals = None
+        if goals is not None or frozen is not None or isinstance(robot, RobotTree):
+            self._build_goals(robot, goals, frozen, solver, tol, rot_tol, orientation_weight, position_weight,
+                              params, tool=tool, q_ref=q_ref, posture_weight=posture_weight,
+                              limit_margin_weight=limit_margin_weight, scene=scene, self_collision=self_collision,
+                              geometry=geometry)
+            return
         if not isinstance(solver, str):
             raise InvalidInputError(f"solver must be a registry name (a string); got {solver!r}")
         if not isinstance(self_collision, (bool, np.bool_)):
@@ -94,6 +111,47 @@ class IK:
         # position-only and full-pose templates: (problem, what the solver prepared), built on first use
         self._templates: list = [None, None]
         self._template(False)  # every option checked against the robot now (scene, geometry, ...)
+
+    def _build_goals(self, robot, goals, frozen, solver, tol, rot_tol, orientation_weight, position_weight, params,
+                     **refused) -> None:
+        """The IK of goals (beekin.goal_search.GoalSearch): every option checked once."""
+        from .goal_search import GoalSearch
+
+        if goals is None:
+            what = f"{robot.name} has several tips" if isinstance(robot, RobotTree) else "frozen= applies to goals"
+            raise InvalidInputError(f"{what}: give goals=[...] (beekin.goals: Pose, Position, Axis, LookAt, ...)")
+        if solver != "hybrid":
+            raise InvalidInputError(f"goals are solved by the hybrid; solver={solver!r} is refused with goals")
+        defaults = {"tool": None, "q_ref": None, "posture_weight": 0.0, "limit_margin_weight": 0.0, "scene": None,
+                    "self_collision": False, "geometry": None}
+        given = [name for name, value in refused.items() if value is not defaults[name] and value != defaults[name]]
+        if given:
+            raise InvalidInputError(f"{', '.join(given)} cannot be combined with goals yet "
+                                    "(a goal names its link; no scene or posture goals with goals)")
+        if frozen is not None and not isinstance(frozen, dict):
+            raise InvalidInputError(f"frozen must be a dict {{joint name: value}}; got {frozen!r}")
+        options = {"solver": solver, "tol": _validate.as_tolerance(tol, "tol"),
+                   "rot_tol": _validate.as_tolerance(rot_tol, "rot_tol"),
+                   "orientation_weight": _validate.as_weight(orientation_weight, "orientation_weight"),
+                   "position_weight": _validate.as_weight(position_weight, "position_weight", positive=True),
+                   "goals": goals, "frozen": None if frozen is None else dict(frozen)}
+        self._robot = robot
+        self._params = dict(params)
+        self._options = MappingProxyType(options)
+        self._goals = GoalSearch(robot, goals, frozen=frozen, tol=options["tol"], rot_tol=options["rot_tol"],
+                                 angular_weight=options["orientation_weight"] / options["position_weight"],
+                                 params=params)
+        self._solver = None
+
+    def _no_goals(self, what: str) -> None:
+        if self._goals is not None:
+            raise InvalidInputError(f"{what} takes one target; this IK has goals: use solve, solve_batch or "
+                                    "solve_path with targets=")
+
+    @property
+    def goals(self) -> tuple | None:
+        """The goals (beekin.goals), or None for an IK of one target per call."""
+        return None if self._goals is None else self._goals.goals
 
     # ---------------------------------------------------------------------------- the templates
     def _template(self, full: bool):
@@ -126,7 +184,7 @@ class IK:
     def problem(self, target=None, orientation=None, *, pose=None, rpy=None, rotvec=None,
                 quat_order: str | None = None) -> IKProblem:
         """The IKProblem of one target with this IK's options (target forms as `solve`)."""
-        position, rotation = targets.one_target(target, orientation, pose=pose, rpy=rpy, rotvec=rotvec,
+        position, rotation = target_forms.one_target(target, orientation, pose=pose, rpy=rpy, rotvec=rotvec,
                                                 quat_order=quat_order)
         return self._template(rotation is not None)[0].aimed_at(position, rotation)
 
@@ -149,7 +207,7 @@ class IK:
 
     # ---------------------------------------------------------------------------- calls
     def solve(self, target=None, orientation=None, *, pose=None, rpy=None, rotvec=None, quat_order: str | None = None,
-              x0=None, seed=None):
+              x0=None, seed=None, targets=None):
         """Solve one target -> beekin.IKResult.
 
         Args:
@@ -161,8 +219,18 @@ class IK:
             pose: (4, 4) instead of target.
             x0: (n,) start [rad or m]; seed: int >= 0, numpy Generator or None (the same int gives
                 bit-identical answers, and the answer of row 0 of solve_batch with that seed).
+            targets: with goals (and then instead of target), each goal's target for this call: a
+                list with one entry per goal (None keeps that goal's own), or {goal name: target};
+                the result's `goals` reports each goal.
         """
-        position, rotation = targets.one_target(target, orientation, pose=pose, rpy=rpy, rotvec=rotvec,
+        if self._goals is not None:
+            if target is not None or orientation is not None or pose is not None or rpy is not None \
+                    or rotvec is not None:
+                raise InvalidInputError("this IK has goals: give their targets as targets=[...], not a target")
+            return self._goals.solve(targets, x0, seed)
+        if targets is not None:
+            raise InvalidInputError("targets= aims an IK's goals; this IK has none (give the target itself)")
+        position, rotation = target_forms.one_target(target, orientation, pose=pose, rpy=rpy, rotvec=rotvec,
                                                 quat_order=quat_order)
         if x0 is not None:
             x0 = self.start(x0)
@@ -172,29 +240,45 @@ class IK:
                   quat_order: str | None = None, x0=None, seed=None, max_solutions: int | None = None,
                   distinct_tol: float = 1e-3, attempts: int | None = None, patience: int | None = None,
                   starts: int | None = None, joint_weights=None, copies: bool = False,
-                  collision_free_only: bool = False, free_joint: int | None = None, samples: int = 64):
+                  collision_free_only: bool = False, free_joint: int | None = None, samples: int = 64, targets=None):
         """Every distinct solution (branch) of one target -> beekin.Solutions; the target as for
         `solve`. max_solutions: at most this many; distinct_tol [rad or m]: branches closer than this
         are one; attempts, patience, starts: the searches' budgets; x0 / joint_weights: order by
         weighted joint distance to x0 (the IK's q_ref first); copies: every in-limit 2 pi copy as its
         own entry; collision_free_only; free_joint, samples: a 7-joint arm's self-motion sampled
         (see beekin.solve_all for each in full)."""
-        position, rotation = targets.one_target(target, orientation, pose=pose, rpy=rpy, rotvec=rotvec,
+        if self._goals is not None:
+            from .goal_families import solve_all_goals
+
+            return solve_all_goals(self, targets, max_solutions=max_solutions, distinct_tol=distinct_tol,
+                                   samples=samples, seed=seed)
+        position, rotation = target_forms.one_target(target, orientation, pose=pose, rpy=rpy, rotvec=rotvec,
                                                 quat_order=quat_order)
         return solutions(self, position, rotation, x0, seed, max_solutions, distinct_tol, attempts, patience, starts,
                          joint_weights, copies, collision_free_only, free_joint, samples)
 
     def solve_batch(self, targets_=None, orientations=None, *, poses=None, rpy=None, rotvec=None,
-                    quat_order: str | None = None, **options):
+                    quat_order: str | None = None, targets=None, **options):
         """Many targets at once -> beekin.BatchResult (see beekin.solve_batch for the options:
-        seed, workers, x0, progress, seed_offset, scheduler, chunk_size)."""
+        seed, workers, x0, progress, seed_offset, scheduler, chunk_size). With goals: targets= a
+        list with one entry per goal, each m stacked targets of that goal (or None: its own in
+        every row), or {goal name: stacked targets}; options seed, workers, x0, seed_offset."""
+        if self._goals is not None:
+            if targets_ is not None or orientations is not None or poses is not None:
+                raise InvalidInputError("this IK has goals: give their stacked targets as targets=[...]")
+            return self._goals.solve_batch(targets, **options)
         return run_batch(self, targets_, orientations, poses=poses, rpy=rpy, rotvec=rotvec, quat_order=quat_order,
                          **options)
 
     def solve_path(self, targets_=None, orientations=None, *, poses=None, rpy=None, rotvec=None,
-                   quat_order: str | None = None, **options):
+                   quat_order: str | None = None, targets=None, **options):
         """A path of poses, each warm-started from the answer before -> beekin.PathResult (see
-        beekin.solve_path for the options: q0, max_step, seed, seed_offset)."""
+        beekin.solve_path for the options: q0, max_step, seed, seed_offset). With goals: targets=
+        as for solve_batch, row i the path's step i; options q0, seed, max_step."""
+        if self._goals is not None:
+            if targets_ is not None or orientations is not None or poses is not None:
+                raise InvalidInputError("this IK has goals: give their stacked targets as targets=[...]")
+            return self._goals.solve_path(targets, **options)
         return run_path(self, targets_, orientations, poses=poses, rpy=rpy, rotvec=rotvec, quat_order=quat_order,
                         **options)
 
@@ -208,12 +292,17 @@ class IK:
         posture_weight, limit_margin_weight) are refused."""
         from .planning import plan
 
+        self._no_goals("plan_path")
         return plan(self, targets_, orientations, poses=poses, rpy=rpy, rotvec=rotvec, quat_order=quat_order, q0=q0,
                     times=times, max_joint_speed=max_joint_speed, max_step=max_step, weights=weights, **options)
 
-    def fk(self, q) -> np.ndarray:
-        """The tool frame's pose (4, 4) [m] at q (n,) [rad or m] (the tool point is not applied)."""
-        return _fk(self._robot, q)
+    def fk(self, q, *, link: str | None = None):
+        """The tool frame's pose (4, 4) [m] at q (n,) [rad or m] (the tool point is not applied), or
+        link's (any link of a robot from a file); with goals and no link, {link: (4, 4)} of every
+        link the goals name, in one compiled pass."""
+        if self._goals is not None and link is None:
+            return self._goals.fk(q)
+        return _fk(self._robot, q, link=link)
 
     # ---------------------------------------------------------------------------- read-only views
     @property

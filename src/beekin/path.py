@@ -40,6 +40,8 @@ class PathResult:
         pose (inf when no pair is checked), collision_free: (m,) bool (a colliding pose fails),
         first_collision: the first pose not collision-free, or None: the three None without a
         scene or self-collision checks.
+        goal_errors: (m, G, 2) for an IK of goals, each goal's errors (position-like [m], angular
+        [rad], NaN where it has none; see beekin.goals.GoalReport), goal_names (G,): None otherwise.
     """
 
     q: np.ndarray
@@ -55,6 +57,8 @@ class PathResult:
     min_clearance: np.ndarray | None = None
     collision_free: np.ndarray | None = None
     first_collision: int | None = None
+    goal_errors: np.ndarray | None = None
+    goal_names: tuple | None = None
 
     def __len__(self) -> int:
         return len(self.success)

@@ -45,6 +45,9 @@ class IKResult:
         collision_free: min_clearance >= the scene's margin (None without checks); success needs it;
         closest_pair: (name, name) of the closest pair (a robot link and a link or an obstacle).
         joint_names: (n,) the robot's joint names, in the order of q (see `named`).
+        goals: for an IK of goals (beekin.goals), one beekin.goals.GoalReport per goal (its errors in
+            its own units, its success); position_error and orientation_error are then the largest
+            over the goals. None otherwise.
     """
 
     q: np.ndarray
@@ -67,6 +70,7 @@ class IKResult:
     collision_free: bool | None = None
     closest_pair: tuple | None = None
     joint_names: tuple = ()
+    goals: tuple | None = None
 
     def named(self) -> dict[str, float]:
         """{joint name: value [rad or m]} of q, in the robot's joint order."""
@@ -103,6 +107,8 @@ class IKResult:
             out["min_clearance"] = float(self.min_clearance) if np.isfinite(self.min_clearance) else None
             out["collision_free"] = bool(self.collision_free)
             out["closest_pair"] = list(self.closest_pair) if self.closest_pair else None
+        if self.goals is not None:
+            out["goals"] = [dict(vars(report)) for report in self.goals]
         if history:
             out["history"] = [float(v) for v in self.history]
         return out

@@ -58,9 +58,22 @@ def as_joint_batch(robot: Robot, qs, *, name: str = "qs") -> np.ndarray:
     return np.ascontiguousarray(arr)
 
 
-def fk(robot: "Robot | str", q) -> np.ndarray:
+def fk(robot: "Robot | str", q, *, link: str | None = None) -> np.ndarray:
     """Tool pose in the world frame, (4, 4) [m], for joint vector q (n,) [rad or m]; `robot` is a
-    Robot, a built-in name or a robot file (as beekin.load_robot)."""
+    Robot, a built-in name or a robot file (as beekin.load_robot), or a RobotTree (several tips).
+
+    link: the pose of that link instead (its frame, no tool): any link below the base of a robot
+    loaded from a file; a RobotTree needs it (beekin.kinematics.tips.tips_fk gives every tip)."""
+    from ..robot.tree import RobotTree
+
+    if link is not None or isinstance(robot, RobotTree):
+        from .tips import tips_fk
+
+        if link is None:
+            raise InvalidInputError(f"{robot.name} has several tips ({', '.join(robot.tips)}); name one: link=")
+        if not isinstance(link, str):
+            raise InvalidInputError(f"link must be a link name; got {link!r}")
+        return tips_fk(robot if isinstance(robot, RobotTree) else _robot(robot), q, [link])[link]
     robot = _robot(robot)
     q = as_joint_vector(robot, q)
     chain = pack_chain(robot)

@@ -24,7 +24,7 @@ def robot_names() -> list[str]:
 
 
 def load_robot(name: "str | Robot | os.PathLike", *, xacro_args: Mapping[str, object] | None = None,
-               package_dirs=None, **options) -> Robot:
+               package_dirs=None, tips=None, base: str | None = None, **options):
     """A Robot from a built-in name, or from a file.
 
     Files: a D-H table (.toml, .yaml, .yml, .json), a URDF (.urdf), a xacro file expanded to URDF
@@ -40,8 +40,20 @@ def load_robot(name: "str | Robot | os.PathLike", *, xacro_args: Mapping[str, ob
     ``package_dirs`` (URDF, xacro and SDF files): folders to look for ``package://PKG/...`` and
     ``model://NAME/...`` files in, after the robot file's own folder tree and the ROS (and, for
     ``model://``, Gazebo) search paths; see ``beekin.robot.uris``.
+
+    ``tips=[LINK, ...]`` (URDF, xacro, MJCF, SDF) gives one model of several tips instead, a
+    beekin.robot.tree.RobotTree: one chain per tip from ``base=`` (or ``base_link=``; default the
+    file's root), their shared joints one entry of q.
     """
-    if isinstance(name, Robot):
+    from .tree import RobotTree
+
+    if base is not None:
+        if "base_link" in options:
+            raise RobotModelError("give the base link as base= or base_link=, not both")
+        options["base_link"] = base
+    if tips is not None:
+        return _load_tree(name, tips, xacro_args, package_dirs, options)
+    if isinstance(name, (Robot, RobotTree)):
         return name
     from .uris import package_dirs_option
 
@@ -70,6 +82,7 @@ def load_robot(name: "str | Robot | os.PathLike", *, xacro_args: Mapping[str, ob
         if _stats(f for f, *_ in included) == included:
             return robot
     robot = _load_file(path, links, xacro_args, options)
+    _remember_origin(robot, path, xacro_args, options)
     if key is not None:
         from . import sdf
         from .xacro_file import INCLUDED_FILES
@@ -80,6 +93,36 @@ def load_robot(name: "str | Robot | os.PathLike", *, xacro_args: Mapping[str, ob
                 _FILE_CACHE.clear()
             _FILE_CACHE[key] = (robot, included)
     return robot
+
+
+def _load_tree(name, tips, xacro_args, package_dirs, options):
+    """The RobotTree of a robot file with several tips (see load_robot)."""
+    from .tree import load_tree
+
+    if isinstance(name, os.PathLike):
+        name = os.fspath(name)
+    if not isinstance(name, str) or not name.lower().endswith(CHAIN_SUFFIXES):
+        raise RobotModelError(f"tips= needs a URDF, xacro, MJCF or SDF robot file; got {name!r}")
+    for word in ("tip_link", "tip", "chain"):
+        if word in options:
+            raise RobotModelError(f"give the tips as tips=[...], not also {word}=")
+    base = options.get("base_link", options.get("base_body"))
+    return load_tree(name, tips, base, lambda tip: load_robot(name, xacro_args=xacro_args, package_dirs=package_dirs,
+                                                               tip_link=tip, **options))
+
+
+_CHAIN_WORDS = ("base_link", "tip_link", "base_body", "tip", "chain")
+
+
+def _remember_origin(robot: Robot, path: str, xacro_args, options) -> None:
+    """Record where a chain file's robot came from (robot.tree.ORIGINS), for the chain to another link."""
+    from .tree import ORIGINS
+
+    _, sep, ends = robot.source.rpartition(", chain ")
+    if not sep or " -> " not in ends:
+        return
+    base, tip = ends.split(" -> ", 1)
+    ORIGINS[robot] = (path, xacro_args, {k: v for k, v in options.items() if k not in _CHAIN_WORDS}, base, tip)
 
 
 def _stats(paths) -> "tuple | None":
