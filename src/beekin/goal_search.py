@@ -22,7 +22,8 @@ from .kinematics.tips import frames_of, pack_tips
 from .path import PathResult
 from .result import IKResult, Status
 from .robot.model import Robot
-from .robot.tree import RobotTree, link_chain
+from .robot.library import link_chain
+from .robot.tree import RobotTree
 
 PARAMETERS = {
     "iterations": 30,  # Levenberg-Marquardt iterations per descent

@@ -148,6 +148,21 @@ class IK:
             raise InvalidInputError(f"{what} takes one target; this IK has goals: use solve, solve_batch or "
                                     "solve_path with targets=")
 
+    def _solve_all_goals(self, targets, max_solutions, distinct_tol, samples, seed):
+        """solve_all with goals (beekin.goal_families): the closed form swept where the goals reduce to it."""
+        from .goal_families import axis_sweep_applies, solve_all_goals
+        from .exceptions import BeekinError
+
+        closed_form = None
+        if axis_sweep_applies(self._goals):
+            o = self._options
+            try:
+                closed_form = cached(self._robot, "analytic", o["tol"], o["rot_tol"])
+            except BeekinError:  # no closed form for this arm: repeated searches
+                closed_form = None
+        return solve_all_goals(self._goals, closed_form, targets, samples=samples, max_solutions=max_solutions,
+                               distinct_tol=distinct_tol, seed=seed)
+
     @property
     def goals(self) -> tuple | None:
         """The goals (beekin.goals), or None for an IK of one target per call."""
@@ -248,10 +263,7 @@ class IK:
         own entry; collision_free_only; free_joint, samples: a 7-joint arm's self-motion sampled
         (see beekin.solve_all for each in full)."""
         if self._goals is not None:
-            from .goal_families import solve_all_goals
-
-            return solve_all_goals(self, targets, max_solutions=max_solutions, distinct_tol=distinct_tol,
-                                   samples=samples, seed=seed)
+            return self._solve_all_goals(targets, max_solutions, distinct_tol, samples, seed)
         position, rotation = target_forms.one_target(target, orientation, pose=pose, rpy=rpy, rotvec=rotvec,
                                                 quat_order=quat_order)
         return solutions(self, position, rotation, x0, seed, max_solutions, distinct_tol, attempts, patience, starts,

@@ -3,5 +3,6 @@
 from .fk import PackedChain, fk, fk_batch, fk_position_batch, pack_chain
 from .jacobian import jacobian
 from .reference import fk_reference, link_frames_reference
+from .tips import tips_fk
 
-__all__ = ["fk", "fk_batch", "fk_position_batch", "pack_chain", "PackedChain", "jacobian", "fk_reference", "link_frames_reference"]
+__all__ = ["fk", "fk_batch", "fk_position_batch", "pack_chain", "PackedChain", "jacobian", "fk_reference", "link_frames_reference", "tips_fk"]

@@ -64,16 +64,20 @@ def fk(robot: "Robot | str", q, *, link: str | None = None) -> np.ndarray:
 
     link: the pose of that link instead (its frame, no tool): any link below the base of a robot
     loaded from a file; a RobotTree needs it (beekin.kinematics.tips.tips_fk gives every tip)."""
-    from ..robot.tree import RobotTree
+    from ..robot.library import link_chain
+    from ..robot.tree import RobotTree, joints_in
 
     if link is not None or isinstance(robot, RobotTree):
-        from .tips import tips_fk
-
         if link is None:
             raise InvalidInputError(f"{robot.name} has several tips ({', '.join(robot.tips)}); name one: link=")
         if not isinstance(link, str):
             raise InvalidInputError(f"link must be a link name; got {link!r}")
-        return tips_fk(robot if isinstance(robot, RobotTree) else _robot(robot), q, [link])[link]
+        model = robot if isinstance(robot, RobotTree) else _robot(robot)
+        q = np.asarray(q, dtype=np.float64)
+        if q.shape != (model.dof,):
+            raise InvalidInputError(f"q must have {model.dof} values for {model.name}; got shape {q.shape}")
+        chain = link_chain(model, link)
+        return fk(chain, q[joints_in(model, chain, link)])
     robot = _robot(robot)
     q = as_joint_vector(robot, q)
     chain = pack_chain(robot)

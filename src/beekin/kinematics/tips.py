@@ -14,7 +14,8 @@ import numpy as np
 
 from .._kernels import goals as kernels
 from ..exceptions import InvalidInputError
-from ..robot.tree import RobotTree, joints_in, link_chain
+from ..robot.library import link_chain
+from ..robot.tree import RobotTree, joints_in
 from .fk import pack_chain
 
 
@@ -68,10 +69,17 @@ def pack_tips(model, chains, free: np.ndarray, values: np.ndarray) -> PackedTips
                       np.array(index, dtype=np.int64), np.array(multiplier), np.array(offset))
 
 
-def frames_of(packed: PackedTips, x: np.ndarray) -> np.ndarray:
-    """(T, 4, 4) every chain's tip pose [m] at the search vector x (k,), one compiled pass."""
+def tip_rows(packed: PackedTips, x: np.ndarray) -> np.ndarray:
+    """(T, 12) every chain's tip frame at the search vector x (k,), 12 scalars a row (the top three
+    rows of the pose, row by row), one compiled pass."""
     rows = np.empty((len(packed.start) - 1, 12))
     kernels.tip_frames(*packed, np.ascontiguousarray(x, dtype=np.float64), rows)
+    return rows
+
+
+def frames_of(packed: PackedTips, x: np.ndarray) -> np.ndarray:
+    """(T, 4, 4) every chain's tip pose [m] at the search vector x (k,), one compiled pass."""
+    rows = tip_rows(packed, x)
     out = np.zeros((rows.shape[0], 4, 4))
     out[:, :3, :] = rows.reshape(-1, 3, 4)
     out[:, 3, 3] = 1.0

@@ -111,6 +111,27 @@ def _load_tree(name, tips, xacro_args, package_dirs, options):
                                                                tip_link=tip, **options))
 
 
+def link_chain(model, link: str) -> Robot:
+    """The chain from the model's base to `link` (any link of its file below the base), for a Robot
+    or a RobotTree loaded from a file; a one-line error for a robot built otherwise."""
+    from .tree import ORIGINS, RobotTree
+
+    if isinstance(model, RobotTree):
+        if link in model.tips:
+            return model.chain(link)
+        first = model.chains[0]
+    else:
+        first = model
+    origin = ORIGINS.get(first)
+    if origin is None:
+        raise RobotModelError(f"robot {first.name!r} was not loaded from a robot file, so its links have no names; "
+                              f"link= needs a URDF, xacro, MJCF or SDF robot")
+    path, xacro_args, options, base, tip = origin
+    if link == tip:
+        return first
+    return load_robot(path, xacro_args=xacro_args, base_link=base, tip_link=link, **options)
+
+
 _CHAIN_WORDS = ("base_link", "tip_link", "base_body", "tip", "chain")
 
 

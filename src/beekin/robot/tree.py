@@ -111,7 +111,7 @@ def _frozen(values, dtype=float) -> np.ndarray:
 def load_tree(path: str, tips, base: str | None, load) -> RobotTree:
     """The RobotTree of the file at `path` with these tips (link names), from `base` (default: the
     file's root); load(tip) loads the chain base -> tip with the file's loader."""
-    if isinstance(tips, str) or not hasattr(tips, "__iter__"):
+    if not isinstance(tips, (list, tuple)):
         raise RobotModelError(f"{path}: tips must be a list of link names; got {tips!r}")
     tips = list(tips)
     if not tips or not all(isinstance(t, str) and t for t in tips):
@@ -123,27 +123,6 @@ def load_tree(path: str, tips, base: str | None, load) -> RobotTree:
     base_name = base if base is not None else next(iter(bases)) or ""
     return tree_of_chains(chains, tips, base_name, chains[0].name, source=f"{path}, base {base_name}, tips "
                           + ", ".join(tips))
-
-
-def link_chain(model, link: str) -> Robot:
-    """The chain from the model's base to `link` (any link of its file below the base), for a Robot
-    or a RobotTree loaded from a file; a one-line error for a robot built otherwise."""
-    from .library import load_robot
-
-    if isinstance(model, RobotTree):
-        if link in model.tips:
-            return model.chain(link)
-        first = model.chains[0]
-    else:
-        first = model
-    origin = ORIGINS.get(first)
-    if origin is None:
-        raise RobotModelError(f"robot {first.name!r} was not loaded from a robot file, so its links have no names; "
-                              f"link= needs a URDF, xacro, MJCF or SDF robot")
-    path, xacro_args, options, base, tip = origin
-    if link == tip:
-        return first
-    return load_robot(path, xacro_args=xacro_args, base_link=base, tip_link=link, **options)
 
 
 def joints_in(model, chain: Robot, link: str) -> np.ndarray:
