@@ -401,11 +401,13 @@ def _converged(goals, frames, x, errors, tol, rot_tol):
 
 @nb.njit(cache=True, nogil=True)
 def descend(tree, goals, limits, settings, x, work):
-    """Projected, damped Levenberg-Marquardt on the goals' residual from x (k,) (improved in place).
+    """Projected, damped Levenberg-Marquardt on the goals' residual from x (k,) (improved in place):
+    each step solves (A + damping diag(A)) step = -J^T r, A = J^T J, with the variables at a limit
+    that the step would push further out held (an active set), and is accepted when the cost falls.
     Returns (converged, cost, evaluations)."""
     lower, upper, continuous = limits
     tol, rot_tol, angular_weight, iterations = settings[0], settings[1], settings[2], int(settings[3])
-    frames, jac, axes, r, J, A, grad, step, trial, errors = work
+    frames, jac, axes, r, J, A, grad, step, trial, errors, M = work
     nvar = x.shape[0]
     cost = _evaluate(tree, goals, angular_weight, x, frames, jac, axes, r, J, True)
     evaluations = 1
@@ -424,26 +426,27 @@ def descend(tree, goals, limits, settings, x, work):
                     s += J[i, a] * J[i, b]
                 A[a, b] = s
                 A[b, a] = s
+        for a in range(nvar):  # held: at a limit, the descent direction pointing out
+            span = 1e-12 * (1.0 + abs(upper[a] - lower[a]))
+            if not continuous[a] and ((x[a] <= lower[a] + span and grad[a] < 0.0)
+                                      or (x[a] >= upper[a] - span and grad[a] > 0.0)):
+                grad[a] = 0.0
+                for b in range(nvar):
+                    A[a, b] = 0.0
+                    A[b, a] = 0.0
         improved = False
         while damping < 1e10:
             for a in range(nvar):
-                A_diag = A[a, a]
-                trial[a] = A_diag  # keep the diagonal: the factorisation overwrites A's lower part
-            for a in range(nvar):
-                A[a, a] = trial[a] * (1.0 + damping) + damping * 1e-9 + 1e-12
-            ok = _cholesky_solve(A, grad, step)
-            # restore A from its upper part and the saved diagonal
-            for a in range(nvar):
-                A[a, a] = trial[a]
-                for b in range(a):
-                    A[a, b] = A[b, a]
-            if not ok:
+                for b in range(nvar):
+                    M[a, b] = A[a, b]
+                M[a, a] = A[a, a] * (1.0 + damping) + damping * 1e-6 + 1e-12
+            if not _cholesky_solve(M, grad, step):
                 damping *= 10.0
                 continue
             for a in range(nvar):
                 trial[a] = x[a] + step[a]
             _settle(trial, lower, upper, continuous)
-            new_cost = _evaluate(tree, goals, angular_weight, trial, frames, jac, axes, r, J, False)
+            new_cost = _evaluate(tree, goals, angular_weight, trial, frames, jac, axes, r, J, True)
             evaluations += 1
             if new_cost < cost:
                 x[:] = trial
@@ -452,12 +455,10 @@ def descend(tree, goals, limits, settings, x, work):
                 improved = True
                 break
             damping *= 8.0
-        cost = _evaluate(tree, goals, angular_weight, x, frames, jac, axes, r, J, True)
-        evaluations += 1
-        if _converged(goals, frames, x, errors, tol, rot_tol):
-            return True, cost, evaluations
         if not improved:
             break
+        if _converged(goals, frames, x, errors, tol, rot_tol):  # frames, r, J: those of the accepted x
+            return True, cost, evaluations
     return False, cost, evaluations
 
 
@@ -470,23 +471,24 @@ def workspace(tree, goals, nvar):
     rows = row[row.shape[0] - 1]
     return (np.empty((tips, 12)), np.empty((tips, 6, nvar)), np.empty((pre.shape[0], 6)), np.empty(rows),
             np.empty((rows, nvar)), np.empty((nvar, nvar)), np.empty(nvar), np.empty(nvar), np.empty(nvar),
-            np.empty((kind.shape[0], 2)))
+            np.empty((kind.shape[0], 2)), np.empty((nvar, nvar)))
 
 
 @nb.njit(cache=True, nogil=True)
 def _cost_at(tree, goals, angular_weight, x, work):
-    frames, jac, axes, r, J, A, grad, step, trial, errors = work
+    frames, jac, axes, r, J, A, grad, step, trial, errors, M = work
     return _evaluate(tree, goals, angular_weight, x, frames, jac, axes, r, J, False)
 
 
 @nb.njit(cache=True, nogil=True)
 def _redraw_unmet(tree, goals, limits, settings, x, work, state):
-    """Draw anew, uniformly in their limits, the variables of x (k,) that move some goal not met at x
-    and no goal met there (all those moving an unmet goal where every variable moves a met one)."""
+    """Draw anew, uniformly in their limits, the variables of x (k,) that move some goal not met at x:
+    half the time only those that move no met goal as well (where there are such), so that the met
+    goals stay met, else all of them (a shared joint, a torso, may be what holds the unmet goals)."""
     pre, start, tip, joint_types, index, multiplier, offset = tree
     kind, chain, weight, data, row = goals
     lower, upper, continuous = limits
-    frames, jac, axes, r, J, A, grad, step, trial, errors = work
+    frames, jac, axes, r, J, A, grad, step, trial, errors, M = work
     tip_frames(pre, start, tip, joint_types, index, multiplier, offset, x, frames)
     goal_errors(kind, chain, data, frames, x, errors)
     unmet = np.zeros(x.shape[0], dtype=np.bool_)
@@ -501,10 +503,12 @@ def _redraw_unmet(tree, goals, limits, settings, x, work, state):
         for i in range(start[t], start[t + 1]):
             if index[i] >= 0:
                 mark[index[i]] = True
-    only = False
-    for j in range(x.shape[0]):
-        if unmet[j] and not met[j]:
-            only = True
+    only = uniform(state) < 0.5  # half the time the variables the met goals share are kept
+    if only:
+        only = False
+        for j in range(x.shape[0]):
+            if unmet[j] and not met[j]:
+                only = True
     for j in range(x.shape[0]):
         if unmet[j] and (not met[j] or not only):
             x[j] = lower[j] + uniform(state) * (upper[j] - lower[j])
