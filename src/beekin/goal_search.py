@@ -5,7 +5,6 @@ solve, batch or path. beekin.IK(model, goals=[...]) holds one of these and hands
 
 from __future__ import annotations
 
-import math
 import os
 import time
 from typing import Mapping
@@ -121,6 +120,7 @@ class GoalSearch:
             rows.append(rows[-1] + kernels.ROWS[goal.kind])
         self.links = tuple(links)
         self.packed = pack_tips(model, chains, free, values)
+        self.tree = tuple(self.packed)  # the kernels' form
         self.codes = (np.array(kind, dtype=np.int64), np.array(chain, dtype=np.int64), np.array(weight),
                       np.array(rows, dtype=np.int64))
         self.prismatic = np.array(prismatic)
@@ -131,6 +131,9 @@ class GoalSearch:
         self.settings = np.array([tol, rot_tol, angular_weight, p["iterations"], p["sources"], p["cycles"],
                                   p["patience"], p["time_limit"]], dtype=np.float64)
         self.tol, self.rot_tol = tol, rot_tol
+        self.variables = int(free.sum())
+        self.kinds = tuple(type(goal).__name__ for goal in self.goals)
+        self.joint_names = tuple(model.joint_names)
 
     def _chain(self, goal: Goal) -> Robot:
         model = self.model
@@ -227,36 +230,41 @@ class GoalSearch:
         _seeding.check_seed(seed)
         kernel_seed = _seeding.kernel_seed(seed)
         kernel_seed = kernel_seed - 2 ** 64 if kernel_seed >= 2 ** 63 else kernel_seed  # the int64 of the same bits
-        x = np.empty(len(self.limits[0]))
+        x = np.empty(self.variables)
         errors = np.empty((len(self.goals), 2))
         k, c, w, r = self.codes
         t0 = time.perf_counter()
         ended, success, evaluations, cycles = kernels.solve_one(
-            tuple(self.packed), (k, c, w, data, r), self.limits, self.settings, start, kernel_seed, x, errors)
+            self.tree, (k, c, w, data, r), self.limits, self.settings, start, kernel_seed, x, errors)
         elapsed = time.perf_counter() - t0
         return self._result(self.full(x), errors, bool(success), int(ended), int(evaluations), int(cycles), elapsed)
 
     def _reports(self, errors: np.ndarray) -> tuple:
         out = []
-        for g, goal in enumerate(self.goals):
-            pe, ae = errors[g]
-            out.append(GoalReport(goal.name, type(goal).__name__, goal.link,
-                                  None if math.isnan(pe) else float(pe), None if math.isnan(ae) else float(ae),
-                                  bool(not pe > self.tol and not ae > self.rot_tol)))
+        tol, rot_tol = self.tol, self.rot_tol
+        for goal, kind, (pe, ae) in zip(self.goals, self.kinds, errors.tolist()):
+            # NaN (no such part): None, and never a miss
+            out.append(GoalReport(goal.name, kind, goal.link, None if pe != pe else pe, None if ae != ae else ae,
+                                  not pe > tol and not ae > rot_tol))
         return tuple(out)
 
     def _result(self, q, errors, success, ended, evaluations, cycles, elapsed) -> IKResult:
-        position, angle = _worst(errors)
-        status = Status.CONVERGED if success else (Status.TIME_LIMIT if ended == kernels.ENDED_TIME
-                                                   else Status.MAX_ITERATIONS)
-        message = ("every goal reached within the tolerances" if success else
-                   "not every goal was reached within the tolerances: " +
-                   ", ".join(r.name for r in self._reports(errors) if not r.success))
-        return IKResult(q=q, fun=float(position + (0.0 if angle is None else angle)), position_error=position,
+        reports = self._reports(errors)
+        positions = [r.position_error for r in reports if r.position_error is not None]
+        angles = [r.angle_error for r in reports if r.angle_error is not None]
+        position = max(positions) if positions else 0.0
+        angle = max(angles) if angles else None
+        if success:
+            status, message = Status.CONVERGED, "every goal reached within the tolerances"
+        else:
+            status = Status.TIME_LIMIT if ended == kernels.ENDED_TIME else Status.MAX_ITERATIONS
+            message = ("not every goal was reached within the tolerances: "
+                       + ", ".join(r.name for r in reports if not r.success))
+        return IKResult(q=q, fun=position + (0.0 if angle is None else angle), position_error=position,
                         orientation_error=angle, success=success, status=status, message=message,
-                        nfev=evaluations, nit=cycles, time_s=elapsed, solver="goals", params=dict(self.params),
-                        history=np.empty(0), robot=self.model.name, tol=self.tol, rot_tol=self.rot_tol,
-                        joint_names=tuple(self.model.joint_names), goals=self._reports(errors))
+                        nfev=evaluations, nit=cycles, time_s=elapsed, solver="goals", params=self.params,
+                        history=_NO_HISTORY, robot=self.model.name, tol=self.tol, rot_tol=self.rot_tol,
+                        joint_names=self.joint_names, goals=reports)
 
     def solve_batch(self, targets, x0=None, seed=None, workers=None, seed_offset: int = 0) -> BatchResult:
         datas = self.stacked_data(targets)
@@ -277,7 +285,7 @@ class GoalSearch:
         previous = set_threads(workers)
         try:
             t0 = time.perf_counter()
-            kernels.solve_many(tuple(self.packed), self.codes, datas, self.limits, self.settings, x0s, seeds, x,
+            kernels.solve_many(self.tree, self.codes, datas, self.limits, self.settings, x0s, seeds, x,
                                errors, success, evaluations)
             elapsed = time.perf_counter() - t0
         finally:
@@ -298,7 +306,7 @@ class GoalSearch:
         success = np.empty(m, dtype=np.bool_)
         evaluations = np.empty(m, dtype=np.int64)
         t0 = time.perf_counter()
-        kernels.solve_path(tuple(self.packed), self.codes, datas, self.limits, self.settings, start, seeds, x, errors,
+        kernels.solve_path(self.tree, self.codes, datas, self.limits, self.settings, start, seeds, x, errors,
                            success, evaluations)
         elapsed = time.perf_counter() - t0
         q = self.full(x)
@@ -324,16 +332,13 @@ class GoalSearch:
         return self.model if link is None else link_chain(self.model, link)
 
 
+_NO_HISTORY = np.empty(0)
+_NO_HISTORY.setflags(write=False)
+
+
 def model_joint_types(model) -> np.ndarray:
     """(n,) 0 revolute, 1 prismatic, of a Robot's or a RobotTree's joints."""
     return model.joint_types if isinstance(model, RobotTree) else model.dof_types
-
-
-def _worst(errors: np.ndarray) -> tuple:
-    """(the largest position-like error [m], 0 when none; the largest angular [rad], None when none)."""
-    pe = errors[:, 0][~np.isnan(errors[:, 0])]
-    ae = errors[:, 1][~np.isnan(errors[:, 1])]
-    return (float(pe.max()) if pe.size else 0.0), (float(ae.max()) if ae.size else None)
 
 
 def _worst_rows(errors: np.ndarray) -> tuple:

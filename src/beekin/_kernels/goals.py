@@ -203,14 +203,18 @@ def _outside(value, low, high):
 
 @nb.njit(cache=True, nogil=True)
 def goal_errors(kind, chain, data, frames, x, errors):
+    """errors (G, 2) of every goal (see goal_errors_into), with its own scratch."""
+    goal_errors_into(kind, chain, data, frames, x, errors, np.empty(6), np.empty((3, 3)), np.empty((3, 3)))
+
+
+@nb.njit(cache=True, nogil=True)
+def goal_errors_into(kind, chain, data, frames, x, errors, scratch, first, second):
     """errors (G, 2): each goal's error in its own units, (position part [m], angular part [rad]),
     NaN where a goal has no such part: POSE, AXIS (position, axis angle), POSITION, ORIENTATION,
     DIRECTION, LOOK_AT (the angle between the axis and the line to the point), BOUNDS (how far
     outside its bounds: the norm of the position excess [m], of the rotation excess [rad]); JOINT
-    |x - value| in column 0 (its data[1] = 1, a prismatic joint [m]) or 1 (revolute [rad])."""
-    scratch = np.empty(6)
-    first = np.empty((3, 3))
-    second = np.empty((3, 3))
+    |x - value| in column 0 (its data[1] = 1, a prismatic joint [m]) or 1 (revolute [rad]);
+    scratch (6,), first, second (3, 3): scratch."""
     for g in range(kind.shape[0]):
         k = kind[g]
         t = chain[g]
@@ -256,13 +260,11 @@ def within(errors, tol, rot_tol):
 
 
 @nb.njit(cache=True, nogil=True)
-def residual(kind, chain, weight, data, row, angular_weight, frames, jac, x, r, J, want_jacobian):
+def residual(kind, chain, weight, data, row, angular_weight, frames, jac, x, r, J, want_jacobian, scratch, first,
+             second):
     """The stacked, weighted residual r (R,) of every goal at the frames (and x for JOINT goals) and,
     when want_jacobian, its Jacobian J (R, k) from the tips' Jacobians jac (T, 6, k); returns
-    r . r (the cost)."""
-    scratch = np.empty(6)
-    first = np.empty((3, 3))
-    second = np.empty((3, 3))
+    r . r (the cost). scratch (6,), first, second (3, 3): scratch."""
     nvar = x.shape[0]
     if want_jacobian:
         J[:] = 0.0
@@ -382,20 +384,25 @@ def _cholesky_solve(a, b, out):
 
 
 @nb.njit(cache=True, nogil=True)
-def _evaluate(tree, goals, angular_weight, x, frames, jac, axes, r, J, want_jacobian):
+def _evaluate(tree, goals, angular_weight, x, work, want_jacobian):
+    """The cost at x (k,), its frames, residual (and Jacobians) left in the workspace."""
     pre, start, tip, joint_types, index, multiplier, offset = tree
     kind, chain, weight, data, row = goals
+    frames, jac, axes, r, J, A, grad, step, trial, errors, M, scratch, first, second = work
     if want_jacobian:
         tip_frames_and_jacobians(pre, start, tip, joint_types, index, multiplier, offset, x, frames, jac, axes)
     else:
         tip_frames(pre, start, tip, joint_types, index, multiplier, offset, x, frames)
-    return residual(kind, chain, weight, data, row, angular_weight, frames, jac, x, r, J, want_jacobian)
+    return residual(kind, chain, weight, data, row, angular_weight, frames, jac, x, r, J, want_jacobian, scratch,
+                    first, second)
 
 
 @nb.njit(cache=True, nogil=True)
-def _converged(goals, frames, x, errors, tol, rot_tol):
+def _converged(goals, x, work, tol, rot_tol):
+    """Whether every goal is met at x, from the workspace's frames (those of x)."""
     kind, chain, weight, data, row = goals
-    goal_errors(kind, chain, data, frames, x, errors)
+    frames, jac, axes, r, J, A, grad, step, trial, errors, M, scratch, first, second = work
+    goal_errors_into(kind, chain, data, frames, x, errors, scratch, first, second)
     return within(errors, tol, rot_tol)
 
 
@@ -407,11 +414,11 @@ def descend(tree, goals, limits, settings, x, work):
     Returns (converged, cost, evaluations)."""
     lower, upper, continuous = limits
     tol, rot_tol, angular_weight, iterations = settings[0], settings[1], settings[2], int(settings[3])
-    frames, jac, axes, r, J, A, grad, step, trial, errors, M = work
+    frames, jac, axes, r, J, A, grad, step, trial, errors, M, scratch, first, second = work
     nvar = x.shape[0]
-    cost = _evaluate(tree, goals, angular_weight, x, frames, jac, axes, r, J, True)
+    cost = _evaluate(tree, goals, angular_weight, x, work, True)
     evaluations = 1
-    if _converged(goals, frames, x, errors, tol, rot_tol):
+    if _converged(goals, x, work, tol, rot_tol):
         return True, cost, evaluations
     damping = 1e-3
     for _ in range(iterations):
@@ -446,7 +453,7 @@ def descend(tree, goals, limits, settings, x, work):
             for a in range(nvar):
                 trial[a] = x[a] + step[a]
             _settle(trial, lower, upper, continuous)
-            new_cost = _evaluate(tree, goals, angular_weight, trial, frames, jac, axes, r, J, True)
+            new_cost = _evaluate(tree, goals, angular_weight, trial, work, True)
             evaluations += 1
             if new_cost < cost:
                 x[:] = trial
@@ -457,7 +464,7 @@ def descend(tree, goals, limits, settings, x, work):
             damping *= 8.0
         if not improved:
             break
-        if _converged(goals, frames, x, errors, tol, rot_tol):  # frames, r, J: those of the accepted x
+        if _converged(goals, x, work, tol, rot_tol):  # frames, r, J: those of the accepted x
             return True, cost, evaluations
     return False, cost, evaluations
 
@@ -471,13 +478,12 @@ def workspace(tree, goals, nvar):
     rows = row[row.shape[0] - 1]
     return (np.empty((tips, 12)), np.empty((tips, 6, nvar)), np.empty((pre.shape[0], 6)), np.empty(rows),
             np.empty((rows, nvar)), np.empty((nvar, nvar)), np.empty(nvar), np.empty(nvar), np.empty(nvar),
-            np.empty((kind.shape[0], 2)), np.empty((nvar, nvar)))
+            np.empty((kind.shape[0], 2)), np.empty((nvar, nvar)), np.empty(6), np.empty((3, 3)), np.empty((3, 3)))
 
 
 @nb.njit(cache=True, nogil=True)
 def _cost_at(tree, goals, angular_weight, x, work):
-    frames, jac, axes, r, J, A, grad, step, trial, errors, M = work
-    return _evaluate(tree, goals, angular_weight, x, frames, jac, axes, r, J, False)
+    return _evaluate(tree, goals, angular_weight, x, work, False)
 
 
 @nb.njit(cache=True, nogil=True)
@@ -488,9 +494,9 @@ def _redraw_unmet(tree, goals, limits, settings, x, work, state):
     pre, start, tip, joint_types, index, multiplier, offset = tree
     kind, chain, weight, data, row = goals
     lower, upper, continuous = limits
-    frames, jac, axes, r, J, A, grad, step, trial, errors, M = work
+    frames, jac, axes, r, J, A, grad, step, trial, errors, M, scratch, first, second = work
     tip_frames(pre, start, tip, joint_types, index, multiplier, offset, x, frames)
-    goal_errors(kind, chain, data, frames, x, errors)
+    goal_errors_into(kind, chain, data, frames, x, errors, scratch, first, second)
     unmet = np.zeros(x.shape[0], dtype=np.bool_)
     met = np.zeros(x.shape[0], dtype=np.bool_)
     for g in range(kind.shape[0]):
@@ -554,6 +560,30 @@ def search(tree, goals, limits, settings, x0, seed, x_out):
         costs[s] = _cost_at(tree, goals, angular_weight, food[s], work)
     evaluations += sources
     for cycle in range(cycles):
+        # each cycle descends one start: the colony's best unpolished source, or (every other cycle)
+        # the best answer so far with the joints of its unmet goals alone drawn anew
+        chosen = -1
+        if cycle % 2 == 0:
+            for s in range(sources):
+                if not polished[s] and (chosen < 0 or costs[s] < costs[chosen]):
+                    chosen = s
+        if chosen >= 0:
+            candidate[:] = food[chosen]
+            polished[chosen] = True
+        else:
+            candidate[:] = x_out
+            _redraw_unmet(tree, goals, limits, settings, candidate, work, state)
+        done, c, used = descend(tree, goals, limits, settings, candidate, work)
+        evaluations += used
+        if chosen >= 0 and c < costs[chosen]:
+            food[chosen] = candidate
+            costs[chosen] = c
+        if c < best:
+            best = c
+            x_out[:] = candidate
+        if done:
+            x_out[:] = candidate
+            return ENDED_CONVERGED, c, evaluations, cycle + 1
         for phase in range(2):  # employed bees, then onlookers choosing by fitness
             total = 0.0
             if phase == 1:
@@ -583,30 +613,6 @@ def search(tree, goals, limits, settings, x0, seed, x_out):
                     polished[s] = False
                 else:
                     trials[s] += 1
-        # each cycle descends one start: the colony's best unpolished source, or (every other cycle)
-        # the best answer so far with the joints of its unmet goals alone drawn anew
-        chosen = -1
-        if cycle % 2 == 0:
-            for s in range(sources):
-                if not polished[s] and (chosen < 0 or costs[s] < costs[chosen]):
-                    chosen = s
-        if chosen >= 0:
-            candidate[:] = food[chosen]
-            polished[chosen] = True
-        else:
-            candidate[:] = x_out
-            _redraw_unmet(tree, goals, limits, settings, candidate, work, state)
-        done, c, used = descend(tree, goals, limits, settings, candidate, work)
-        evaluations += used
-        if chosen >= 0 and c < costs[chosen]:
-            food[chosen] = candidate
-            costs[chosen] = c
-        if c < best:
-            best = c
-            x_out[:] = candidate
-        if done:
-            x_out[:] = candidate
-            return ENDED_CONVERGED, c, evaluations, cycle + 1
         for s in range(sources):  # scouts: a source without progress is replaced
             if trials[s] > patience:
                 for j in range(nvar):
