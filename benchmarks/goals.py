@@ -143,22 +143,22 @@ def talos_targets(tree, n: int, rng) -> list:
 def talos_check(tree, q, target) -> tuple[bool, float, float]:
     """(every goal within tolerance and q in limits, worst position error [m], worst angle error [rad])."""
     if q is None:
-        return False, math.inf, math.inf
+        return False, math.nan, math.nan, False
     TL, TR, point = target
     pl, al = pose_errors(beekin.fk(tree, q, link=TALOS_TIPS[0]), TL)
     pr, ar = pose_errors(beekin.fk(tree, q, link=TALOS_TIPS[1]), TR)
     ag = gaze_error(beekin.fk(tree, q, link=TALOS_TIPS[2]), point)
     pe, ae = max(pl, pr), max(al, ar, ag)
-    return pe <= TOL and ae <= ROT_TOL and in_limits(tree, q), pe, ae
+    return pe <= TOL and ae <= ROT_TOL and in_limits(tree, q), pe, ae, not in_limits(tree, q)
 
 
 def talos_hands_check(tree, q, target) -> tuple[bool, float, float]:
     """pybullet's problem: the hands' positions only."""
     if q is None:
-        return False, math.inf, math.inf
+        return False, math.nan, math.nan, False
     pe = max(float(np.linalg.norm(beekin.fk(tree, q, link=t)[:3, 3] - T[:3, 3]))
              for t, T in zip(TALOS_TIPS[:2], target[:2]))
-    return pe <= TOL and in_limits(tree, q), pe, math.nan
+    return pe <= TOL and in_limits(tree, q), pe, math.nan, not in_limits(tree, q)
 
 
 class MinkTalos:
@@ -281,9 +281,10 @@ class BulletTalos:
 def summary(task, robot, method, times, checks, ref=None) -> dict:
     ok = [c[0] for c in checks]
     t = np.array(times) * 1e3
-    pe = max((c[1] for c in checks), default=math.nan)
-    ae = max((c[2] for c in checks), default=math.nan)
+    pe = max((c[1] for c in checks if not math.isnan(c[1])), default=math.nan)  # over the answers given
+    ae = max((c[2] for c in checks if not math.isnan(c[2])), default=math.nan)
     return {"task": task, "robot": robot, "method": method, "targets": len(times), "solved": 100.0 * np.mean(ok),
+            "no_answer": sum(math.isnan(c[1]) for c in checks), "out_of_limits": sum(c[3] for c in checks),
             "median_ms": float(np.median(t)), "mean_ms": float(np.mean(t)), "worst_p": pe, "worst_a": ae, "ref": ref}
 
 
@@ -348,11 +349,12 @@ def arm_targets(robot, n: int, rng) -> list[np.ndarray]:
     return [beekin.fk(robot, robot.lower + rng.random(robot.dof) * (robot.upper - robot.lower)) for _ in range(n)]
 
 
-def trac_ik_of(robot, path, base, tip, rng):
+def trac_ik_of(robot, path, base, tip, rng, timeout):
     from trac_ik.trac_ik import TracIK
 
-    solver = TracIK(base, tip, path, timeout=0.02, epsilon=1e-7, solver_type="Speed")
+    solver = TracIK(base, tip, path, timeout=timeout, epsilon=5e-7, solver_type="Speed")
     assert solver.dof == robot.dof
+    solver.joint_limits = (robot.lower.tolist(), robot.upper.tolist())  # its parser reads panda.urdf's as 0
     for _ in range(5):  # its chain's FK is beekin's
         q = robot.lower + rng.random(robot.dof) * (robot.upper - robot.lower)
         pos, rot = solver.fk(q)
@@ -368,7 +370,7 @@ def row_axis(args, rng, name: str) -> tuple[list[dict], str]:
     ik = beekin.IK(robot, goals=[Axis(None, *axis_of[0], axis="z")], tol=TOL, rot_tol=ROT_TOL)
     ik.solve(seed=0)  # compile / load
     try:
-        tracik = trac_ik_of(robot, path, base, tip, rng)
+        tracik = trac_ik_of(robot, path, base, tip, rng, args.tracik_timeout)
     except ImportError as exc:
         tracik = None
         print(f"   (TRAC-IK not run: {exc})")
@@ -378,9 +380,9 @@ def row_axis(args, rng, name: str) -> tuple[list[dict], str]:
 
     def check(q, target):
         if q is None:
-            return False, math.inf, math.inf
+            return False, math.nan, math.nan, False
         pe, ae = axis_errors(beekin.fk(robot, q), *target)
-        return pe <= TOL and ae <= ROT_TOL and in_limits(robot, q), pe, ae
+        return pe <= TOL and ae <= ROT_TOL and in_limits(robot, q), pe, ae, not in_limits(robot, q)
 
     clock = time.perf_counter
     for i, (T, target) in enumerate(zip(poses, axis_of)):
@@ -415,8 +417,8 @@ def solve_all_row(args, ik, robot, axis_of, check, name):
         qs = [np.asarray(s.q) for s in sols] if hasattr(sols, "__iter__") else []
         entries = [check(q, target) for q in qs]
         counts.append(len(qs))
-        checks.append((bool(entries) and all(e[0] for e in entries),
-                       max((e[1] for e in entries), default=math.inf), max((e[2] for e in entries), default=math.inf)))
+        checks.append((bool(entries) and all(e[0] for e in entries), max((e[1] for e in entries), default=math.nan),
+                       max((e[2] for e in entries), default=math.nan), any(e[3] for e in entries)))
     return summary("solve_all (free axis)", name, f"beekin ik.solve_all (median {int(np.median(counts))} "
                    "answers, all checked)", times, checks)
 
@@ -438,12 +440,12 @@ def row_bounds(args, rng, name: str) -> list[dict]:
         r = loose.solve(targets=[T], seed=i)
         times["loose"].append(clock() - t0)
         pe, ae = bounds_excess(beekin.fk(robot, r.q), T)
-        checks["loose"].append((pe <= TOL and ae <= ROT_TOL and in_limits(robot, r.q), pe, ae))
+        checks["loose"].append((pe <= TOL and ae <= ROT_TOL and in_limits(robot, r.q), pe, ae, not in_limits(robot, r.q)))
         t0 = clock()
         r = exact.solve(targets=[T], seed=i)
         times["exact"].append(clock() - t0)
         pe, ae = pose_errors(beekin.fk(robot, r.q), T)
-        checks["exact"].append((pe <= TOL and ae <= ROT_TOL and in_limits(robot, r.q), pe, ae))
+        checks["exact"].append((pe <= TOL and ae <= ROT_TOL and in_limits(robot, r.q), pe, ae, not in_limits(robot, r.q)))
     ref = summary("toleranced", name, "beekin IK(goals=[Bounds +-2 mm, +-2 deg]).solve", times["loose"], checks["loose"])
     return [ref, summary("toleranced", name, "beekin IK(goals=[Pose]).solve (exact)", times["exact"], checks["exact"],
                          ref=ref)]
@@ -455,14 +457,15 @@ GOALS = {("two hands + gaze", "mink"): 0.5, ("free axis", "TRAC-IK"): 0.3, ("tol
 
 
 def table(rows: list[dict]) -> list[str]:
-    lines = ["| task | robot | method | targets | solved (FK) | median [ms] | mean [ms] | worst error [m / rad] | "
-             "peer median / beekin |", "|---|---|---|---|---|---|---|---|---|"]
+    lines = ["| task | robot | method | targets | solved (FK) | no answer / out of limits | median [ms] | mean [ms] | "
+             "worst error [m / rad] | median / beekin's |", "|---|---|---|---|---|---|---|---|---|---|"]
     for r in rows:
         ratio = f"{r['median_ms'] / r['ref']['median_ms']:.1f}x" if r["ref"] else ""
         err = f"{r['worst_p']:.1e} / {'-' if math.isnan(r['worst_a']) else format(r['worst_a'], '.1e')}"
         if r["task"] == "toleranced" and not r["ref"]:
             err = f"outside by {r['worst_p']:.1e} / {r['worst_a']:.1e}"
         lines.append(f"| {r['task']} | {r['robot']} | {r['method']} | {r['targets']} | {r['solved']:.0f}% | "
+                     f"{r['no_answer']} / {r['out_of_limits']} | "
                      f"{r['median_ms']:.3f} | {r['mean_ms']:.3f} | {err} | {ratio} |")
     return lines
 
@@ -476,10 +479,12 @@ def verdicts(rows: list[dict]) -> list[str]:
             if r["task"] == task and peer in r["method"]:
                 b = r["ref"]
                 share = b["median_ms"] / r["median_ms"]
+                mean_share = b["mean_ms"] / r["mean_ms"]
                 met = b["solved"] == 100.0 and share <= limit
                 what = "faster than exact" if task == "toleranced" else f"<= {limit}x {peer}'s median"
-                out.append(f"- {task}, {r['robot']}: beekin {b['solved']:.0f}% solved, {share:.2f}x {peer}'s "
-                           f"median time (goal: 100%, {what}): {'met' if met else 'MISSED'}")
+                out.append(f"- {task}, {r['robot']}: beekin {b['solved']:.0f}% solved ({peer}: {r['solved']:.0f}%), "
+                           f"{share:.2f}x {peer}'s median time, {mean_share:.2f}x its mean (goal: 100%, {what}): "
+                           f"{'met' if met else 'MISSED'}")
     return out
 
 
@@ -492,6 +497,7 @@ def main() -> None:
     parser.add_argument("--arms", nargs="+", default=list(ARMS), choices=list(ARMS))
     parser.add_argument("--mink-iterations", type=int, default=500)
     parser.add_argument("--bullet-rounds", type=int, default=5)
+    parser.add_argument("--tracik-timeout", type=float, default=0.02, help="TRAC-IK's time limit per call [s]")
     args = parser.parse_args()
     if args.quick:
         args.targets = 5
