@@ -30,6 +30,11 @@ Rows:
 
 Times are wall times per target of the call as a user makes it (for mink the whole loop). Peers
 start from the middle of the joint limits; beekin from its own starts with seed=i for target i.
+The peers' models are checked against beekin's FK first: MuJoCo's and TRAC-IK's to 1e-9 m,
+pybullet's link frames to 1e-7 m (they agree to about 5e-8 m). "no answer": the peer returned none
+(TRAC-IK at its time limit); "out of limits": an answer outside the joint limits (pybullet's
+calculateInverseKinematics2 ignores them unless given lowerLimits / upperLimits / jointRanges /
+restPoses, its null-space mode, which reached none of 30 Talos targets within 1e-6 m in a trial).
 
     python benchmarks/goals.py --targets 50
     python benchmarks/goals.py --quick          # 5 targets per row
@@ -458,7 +463,7 @@ GOALS = {("two hands + gaze", "mink"): 0.5, ("free axis", "TRAC-IK"): 0.3, ("tol
 
 def table(rows: list[dict]) -> list[str]:
     lines = ["| task | robot | method | targets | solved (FK) | no answer / out of limits | median [ms] | mean [ms] | "
-             "worst error [m / rad] | median / beekin's |", "|---|---|---|---|---|---|---|---|---|---|"]
+             "worst error [m / rad] | median / first row's |", "|---|---|---|---|---|---|---|---|---|---|"]
     for r in rows:
         ratio = f"{r['median_ms'] / r['ref']['median_ms']:.1f}x" if r["ref"] else ""
         err = f"{r['worst_p']:.1e} / {'-' if math.isnan(r['worst_a']) else format(r['worst_a'], '.1e')}"
