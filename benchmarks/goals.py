@@ -28,7 +28,9 @@ Rows:
                      frame) against the exact Pose goal, beekin both; inside the bounds checked by FK.
   solve_all          ik.solve_all(targets=...) of the Axis goal, where this beekin has it.
 
-Times are wall times per target of the call as a user makes it (for mink the whole loop). Peers
+Times are wall times per target of the call as a user makes it (for mink the whole loop), the
+whole interleaved run repeated --rounds times: a target's time is its median over the rounds, and
+success, "no answer" and "out of limits" count every attempt. Peers
 start from the middle of the joint limits; beekin from its own starts with seed=i for target i.
 The peers' models are checked against beekin's FK first: MuJoCo's and TRAC-IK's to 1e-9 m,
 pybullet's link frames to 1e-7 m (they agree to about 5e-8 m). "no answer": the peer returned none
@@ -36,8 +38,8 @@ pybullet's link frames to 1e-7 m (they agree to about 5e-8 m). "no answer": the 
 calculateInverseKinematics2 ignores them unless given lowerLimits / upperLimits / jointRanges /
 restPoses, its null-space mode, which reached none of 30 Talos targets within 1e-6 m in a trial).
 
-    python benchmarks/goals.py --targets 50
-    python benchmarks/goals.py --quick          # 5 targets per row
+    python benchmarks/goals.py --targets 50 --rounds 3
+    python benchmarks/goals.py --quick          # 5 targets per row, 1 round
 
 Needs the `bench` extra (pytracik, example-robot-data, mink, pybullet, qpsolvers[daqp]).
 """
@@ -283,12 +285,15 @@ class BulletTalos:
 
 # --------------------------------------------------------------------------- rows
 
-def summary(task, robot, method, times, checks, ref=None) -> dict:
+def summary(task, robot, method, times, checks, ref=None, rounds: int = 1) -> dict:
+    """One row: times and checks of every round (round-major); each target's time is its median
+    over the rounds, success the share of all attempts."""
     ok = [c[0] for c in checks]
-    t = np.array(times) * 1e3
+    t = np.median(np.array(times).reshape(rounds, -1), axis=0) * 1e3
     pe = max((c[1] for c in checks if not math.isnan(c[1])), default=math.nan)  # over the answers given
     ae = max((c[2] for c in checks if not math.isnan(c[2])), default=math.nan)
-    return {"task": task, "robot": robot, "method": method, "targets": len(times), "solved": 100.0 * np.mean(ok),
+    return {"task": task, "robot": robot, "method": method, "targets": len(t), "rounds": rounds,
+            "solved": 100.0 * np.mean(ok),
             "no_answer": sum(math.isnan(c[1]) for c in checks), "out_of_limits": sum(c[3] for c in checks),
             "median_ms": float(np.median(t)), "mean_ms": float(np.mean(t)), "worst_p": pe, "worst_a": ae, "ref": ref}
 
@@ -315,32 +320,34 @@ def row_talos(args, rng) -> list[dict]:
     checks = {k: [] for k in times}
     iterations = []
     clock = time.perf_counter
-    for i, target in enumerate(targets):  # interleaved: every method on target i before target i + 1
-        t0 = clock()
-        r = ik.solve(targets=list(target), seed=i)
-        times["beekin"].append(clock() - t0)
-        checks["beekin"].append(talos_check(tree, r.q, target))
-        if "mink" in peers:
+    for _ in range(args.rounds):  # every round interleaved: each method on target i before i + 1
+        for i, target in enumerate(targets):
             t0 = clock()
-            q, its = peers["mink"].solve(target)
-            times["mink"].append(clock() - t0)
-            iterations.append(its)
-            checks["mink"].append(talos_check(tree, q, target))
-        if "pybullet" in peers:
-            t0 = clock()
-            q = peers["pybullet"].solve(target)
-            times["pybullet"].append(clock() - t0)
-            checks["pybullet"].append(talos_hands_check(tree, q, target))
+            r = ik.solve(targets=list(target), seed=i)
+            times["beekin"].append(clock() - t0)
+            checks["beekin"].append(talos_check(tree, r.q, target))
+            if "mink" in peers:
+                t0 = clock()
+                q, its = peers["mink"].solve(target)
+                times["mink"].append(clock() - t0)
+                iterations.append(its)
+                checks["mink"].append(talos_check(tree, q, target))
+            if "pybullet" in peers:
+                t0 = clock()
+                q = peers["pybullet"].solve(target)
+                times["pybullet"].append(clock() - t0)
+                checks["pybullet"].append(talos_hands_check(tree, q, target))
     if "pybullet" in peers:
         peers["pybullet"].close()
     task = "two hands + gaze"
-    rows = [summary(task, "talos", "beekin IK(goals=[Pose, Pose, LookAt]).solve", times["beekin"], checks["beekin"])]
+    rows = [summary(task, "talos", "beekin IK(goals=[Pose, Pose, LookAt]).solve", times["beekin"], checks["beekin"],
+                    rounds=args.rounds)]
     if "mink" in peers:
         rows.append(summary(task, "talos", f"mink FrameTask x2 + LookAtTask (median {int(np.median(iterations))} "
-                            f"iterations, cap {args.mink_iterations})", times["mink"], checks["mink"], ref=rows[0]))
+                            f"iterations, cap {args.mink_iterations})", times["mink"], checks["mink"], ref=rows[0], rounds=args.rounds))
     if "pybullet" in peers:
         rows.append(summary(task, "talos", "pybullet calculateInverseKinematics2 (hands' positions only)",
-                            times["pybullet"], checks["pybullet"], ref=rows[0]))
+                            times["pybullet"], checks["pybullet"], ref=rows[0], rounds=args.rounds))
     return rows
 
 
@@ -390,20 +397,22 @@ def row_axis(args, rng, name: str) -> tuple[list[dict], str]:
         return pe <= TOL and ae <= ROT_TOL and in_limits(robot, q), pe, ae, not in_limits(robot, q)
 
     clock = time.perf_counter
-    for i, (T, target) in enumerate(zip(poses, axis_of)):
-        t0 = clock()
-        r = ik.solve(targets=[target], seed=i)
-        times["beekin"].append(clock() - t0)
-        checks["beekin"].append(check(r.q, target))
-        if tracik is not None:
+    for _ in range(args.rounds):  # every round interleaved: each method on target i before i + 1
+        for i, (T, target) in enumerate(zip(poses, axis_of)):
             t0 = clock()
-            q = tracik.ik(T[:3, 3], T[:3, :3], q0)
-            times["tracik"].append(clock() - t0)
-            checks["tracik"].append(check(q, target))
-    rows = [summary("free axis", name, "beekin IK(goals=[Axis]).solve", times["beekin"], checks["beekin"])]
+            r = ik.solve(targets=[target], seed=i)
+            times["beekin"].append(clock() - t0)
+            checks["beekin"].append(check(r.q, target))
+            if tracik is not None:
+                t0 = clock()
+                q = tracik.ik(T[:3, 3], T[:3, :3], q0)
+                times["tracik"].append(clock() - t0)
+                checks["tracik"].append(check(q, target))
+    rows = [summary("free axis", name, "beekin IK(goals=[Axis]).solve", times["beekin"], checks["beekin"],
+                    rounds=args.rounds)]
     if tracik is not None:
         rows.append(summary("free axis", name, "TRAC-IK Speed (full pose: pytracik has no bounds)",
-                            times["tracik"], checks["tracik"], ref=rows[0]))
+                            times["tracik"], checks["tracik"], ref=rows[0], rounds=args.rounds))
     solve_all_note = solve_all_row(args, ik, robot, axis_of, check, name)
     return rows, solve_all_note
 
@@ -440,20 +449,22 @@ def row_bounds(args, rng, name: str) -> list[dict]:
     times = {"loose": [], "exact": []}
     checks = {"loose": [], "exact": []}
     clock = time.perf_counter
-    for i, T in enumerate(poses):
-        t0 = clock()
-        r = loose.solve(targets=[T], seed=i)
-        times["loose"].append(clock() - t0)
-        pe, ae = bounds_excess(beekin.fk(robot, r.q), T)
-        checks["loose"].append((pe <= TOL and ae <= ROT_TOL and in_limits(robot, r.q), pe, ae, not in_limits(robot, r.q)))
-        t0 = clock()
-        r = exact.solve(targets=[T], seed=i)
-        times["exact"].append(clock() - t0)
-        pe, ae = pose_errors(beekin.fk(robot, r.q), T)
-        checks["exact"].append((pe <= TOL and ae <= ROT_TOL and in_limits(robot, r.q), pe, ae, not in_limits(robot, r.q)))
-    ref = summary("toleranced", name, "beekin IK(goals=[Bounds +-2 mm, +-2 deg]).solve", times["loose"], checks["loose"])
+    for _ in range(args.rounds):  # every round interleaved: each method on target i before i + 1
+        for i, T in enumerate(poses):
+            t0 = clock()
+            r = loose.solve(targets=[T], seed=i)
+            times["loose"].append(clock() - t0)
+            pe, ae = bounds_excess(beekin.fk(robot, r.q), T)
+            checks["loose"].append((pe <= TOL and ae <= ROT_TOL and in_limits(robot, r.q), pe, ae, not in_limits(robot, r.q)))
+            t0 = clock()
+            r = exact.solve(targets=[T], seed=i)
+            times["exact"].append(clock() - t0)
+            pe, ae = pose_errors(beekin.fk(robot, r.q), T)
+            checks["exact"].append((pe <= TOL and ae <= ROT_TOL and in_limits(robot, r.q), pe, ae, not in_limits(robot, r.q)))
+    ref = summary("toleranced", name, "beekin IK(goals=[Bounds +-2 mm, +-2 deg]).solve", times["loose"],
+                  checks["loose"], rounds=args.rounds)
     return [ref, summary("toleranced", name, "beekin IK(goals=[Pose]).solve (exact)", times["exact"], checks["exact"],
-                         ref=ref)]
+                         ref=ref, rounds=args.rounds)]
 
 
 # --------------------------------------------------------------------------- report
@@ -469,7 +480,7 @@ def table(rows: list[dict]) -> list[str]:
         err = f"{r['worst_p']:.1e} / {'-' if math.isnan(r['worst_a']) else format(r['worst_a'], '.1e')}"
         if r["task"] == "toleranced" and not r["ref"]:
             err = f"outside by {r['worst_p']:.1e} / {r['worst_a']:.1e}"
-        lines.append(f"| {r['task']} | {r['robot']} | {r['method']} | {r['targets']} | {r['solved']:.0f}% | "
+        lines.append(f"| {r['task']} | {r['robot']} | {r['method']} | {r['targets']} x {r['rounds']} | {r['solved']:.0f}% | "
                      f"{r['no_answer']} / {r['out_of_limits']} | "
                      f"{r['median_ms']:.3f} | {r['mean_ms']:.3f} | {err} | {ratio} |")
     return lines
@@ -496,16 +507,18 @@ def verdicts(rows: list[dict]) -> list[str]:
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--targets", type=int, default=20, help="targets per row (default 20)")
-    parser.add_argument("--quick", action="store_true", help="5 targets per row")
+    parser.add_argument("--quick", action="store_true", help="5 targets per row, 1 round")
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--rows", nargs="+", default=["talos", "axis", "bounds"], choices=["talos", "axis", "bounds"])
     parser.add_argument("--arms", nargs="+", default=list(ARMS), choices=list(ARMS))
     parser.add_argument("--mink-iterations", type=int, default=500)
+    parser.add_argument("--rounds", type=int, default=3, help="the whole interleaved run repeated; each target's "
+                        "time is its median over the rounds (default 3)")
     parser.add_argument("--bullet-rounds", type=int, default=5)
     parser.add_argument("--tracik-timeout", type=float, default=0.02, help="TRAC-IK's time limit per call [s]")
     args = parser.parse_args()
     if args.quick:
-        args.targets = 5
+        args.targets, args.rounds = 5, 1
     rng = np.random.default_rng(args.seed)
     rows, notes, solve_all_rows = [], [], []
     if "talos" in args.rows:
@@ -523,8 +536,9 @@ def main() -> None:
             rows += row_bounds(args, rng, name)
     rows += solve_all_rows
     print()
-    print(f"beekin {beekin.__version__}, {args.targets} targets per row, seed {args.seed}; tolerances {TOL:g} m, "
-          f"{ROT_TOL:g} rad")
+    print(f"beekin {beekin.__version__}, {args.targets} targets per row x {args.rounds} rounds, seed {args.seed}; "
+          f"tolerances {TOL:g} m, {ROT_TOL:g} rad. Times: each target's median over the rounds; solved, no answer, "
+          "out of limits: over every attempt")
     print()
     print("\n".join(table(rows)))
     print()
