@@ -241,7 +241,8 @@ class BulletTalos:
             self.body = p.loadURDF(f.name, useFixedBase=True, physicsClientId=self.cid)
         finally:
             os.unlink(f.name)
-        info = [p.getJointInfo(self.body, i, physicsClientId=self.cid) for i in range(p.getNumJoints(self.body, physicsClientId=self.cid))]
+        count = p.getNumJoints(self.body, physicsClientId=self.cid)
+        info = [p.getJointInfo(self.body, i, physicsClientId=self.cid) for i in range(count)]
         joint_index = {i[1].decode(): i[0] for i in info}
         link_index = {i[12].decode(): i[0] for i in info}
         movable = [i[1].decode() for i in info if i[3] > -1]  # the order of IK's answer
@@ -304,8 +305,8 @@ def row_talos(args, rng) -> list[dict]:
     urdf = pruned_urdf(path, "base_link", TALOS_TIPS)
     targets = talos_targets(tree, args.targets, rng)
     TL, TR, point = targets[0]
-    ik = beekin.IK(tree, goals=[Pose(TALOS_TIPS[0], TL), Pose(TALOS_TIPS[1], TR), LookAt(TALOS_TIPS[2], point, axis="x")],
-                   tol=TOL, rot_tol=ROT_TOL)
+    goals = [Pose(TALOS_TIPS[0], TL), Pose(TALOS_TIPS[1], TR), LookAt(TALOS_TIPS[2], point, axis="x")]
+    ik = beekin.IK(tree, goals=goals, tol=TOL, rot_tol=ROT_TOL)
     ik.solve(seed=0)  # compile / load
     peers = {}
     try:
@@ -344,7 +345,8 @@ def row_talos(args, rng) -> list[dict]:
                     rounds=args.rounds)]
     if "mink" in peers:
         rows.append(summary(task, "talos", f"mink FrameTask x2 + LookAtTask (median {int(np.median(iterations))} "
-                            f"iterations, cap {args.mink_iterations})", times["mink"], checks["mink"], ref=rows[0], rounds=args.rounds))
+                            f"iterations, cap {args.mink_iterations})", times["mink"], checks["mink"], ref=rows[0],
+                            rounds=args.rounds))
     if "pybullet" in peers:
         rows.append(summary(task, "talos", "pybullet calculateInverseKinematics2 (hands' positions only)",
                             times["pybullet"], checks["pybullet"], ref=rows[0], rounds=args.rounds))
@@ -455,12 +457,14 @@ def row_bounds(args, rng, name: str) -> list[dict]:
             r = loose.solve(targets=[T], seed=i)
             times["loose"].append(clock() - t0)
             pe, ae = bounds_excess(beekin.fk(robot, r.q), T)
-            checks["loose"].append((pe <= TOL and ae <= ROT_TOL and in_limits(robot, r.q), pe, ae, not in_limits(robot, r.q)))
+            inside = in_limits(robot, r.q)
+            checks["loose"].append((pe <= TOL and ae <= ROT_TOL and inside, pe, ae, not inside))
             t0 = clock()
             r = exact.solve(targets=[T], seed=i)
             times["exact"].append(clock() - t0)
             pe, ae = pose_errors(beekin.fk(robot, r.q), T)
-            checks["exact"].append((pe <= TOL and ae <= ROT_TOL and in_limits(robot, r.q), pe, ae, not in_limits(robot, r.q)))
+            inside = in_limits(robot, r.q)
+            checks["exact"].append((pe <= TOL and ae <= ROT_TOL and inside, pe, ae, not inside))
     ref = summary("toleranced", name, "beekin IK(goals=[Bounds +-2 mm, +-2 deg]).solve", times["loose"],
                   checks["loose"], rounds=args.rounds)
     return [ref, summary("toleranced", name, "beekin IK(goals=[Pose]).solve (exact)", times["exact"], checks["exact"],
@@ -480,7 +484,8 @@ def table(rows: list[dict]) -> list[str]:
         err = f"{r['worst_p']:.1e} / {'-' if math.isnan(r['worst_a']) else format(r['worst_a'], '.1e')}"
         if r["task"] == "toleranced" and not r["ref"]:
             err = f"outside by {r['worst_p']:.1e} / {r['worst_a']:.1e}"
-        lines.append(f"| {r['task']} | {r['robot']} | {r['method']} | {r['targets']} x {r['rounds']} | {r['solved']:.0f}% | "
+        lines.append(f"| {r['task']} | {r['robot']} | {r['method']} | {r['targets']} x {r['rounds']} | "
+                     f"{r['solved']:.0f}% | "
                      f"{r['no_answer']} / {r['out_of_limits']} | "
                      f"{r['median_ms']:.3f} | {r['mean_ms']:.3f} | {err} | {ratio} |")
     return lines
