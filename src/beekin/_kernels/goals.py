@@ -261,10 +261,11 @@ def within(errors, tol, rot_tol):
 
 @nb.njit(cache=True, nogil=True)
 def residual(kind, chain, weight, data, row, angular_weight, frames, jac, x, r, J, want_jacobian, scratch, first,
-             second):
+             second, centred):
     """The stacked, weighted residual r (R,) of every goal at the frames (and x for JOINT goals) and,
     when want_jacobian, its Jacobian J (R, k) from the tips' Jacobians jac (T, 6, k); returns
-    r . r (the cost). scratch (6,), first, second (3, 3): scratch."""
+    r . r (the cost). scratch (6,), first, second (3, 3): scratch. centred: a Bounds goal's rows are
+    its errors from the goal frame itself (a pose's), not how far they lie outside its bounds."""
     nvar = x.shape[0]
     if want_jacobian:
         J[:] = 0.0
@@ -322,7 +323,7 @@ def residual(kind, chain, weight, data, row, angular_weight, frames, jac, x, r, 
             for c in range(6):
                 # aimed a thousandth of the width inside, so that an answer ends inside, not on the edge
                 inset = 5e-4 * (d[18 + c] - d[12 + c])
-                o = _outside(scratch[c], d[12 + c] + inset, d[18 + c] - inset)
+                o = scratch[c] if centred else _outside(scratch[c], d[12 + c] + inset, d[18 + c] - inset)
                 scale = w if c < 3 else wa
                 r[i0 + c] = scale * o
                 if want_jacobian and o != 0.0:
@@ -384,7 +385,7 @@ def _cholesky_solve(a, b, out):
 
 
 @nb.njit(cache=True, nogil=True)
-def _evaluate(tree, goals, angular_weight, x, work, want_jacobian):
+def _evaluate(tree, goals, angular_weight, x, work, want_jacobian, centred=False):
     """The cost at x (k,), its frames, residual (and Jacobians) left in the workspace."""
     pre, start, tip, joint_types, index, multiplier, offset = tree
     kind, chain, weight, data, row = goals
@@ -394,7 +395,7 @@ def _evaluate(tree, goals, angular_weight, x, work, want_jacobian):
     else:
         tip_frames(pre, start, tip, joint_types, index, multiplier, offset, x, frames)
     return residual(kind, chain, weight, data, row, angular_weight, frames, jac, x, r, J, want_jacobian, scratch,
-                    first, second)
+                    first, second, centred)
 
 
 @nb.njit(cache=True, nogil=True)
@@ -407,16 +408,17 @@ def _converged(goals, x, work, tol, rot_tol):
 
 
 @nb.njit(cache=True, nogil=True)
-def descend(tree, goals, limits, settings, x, work):
+def descend(tree, goals, limits, settings, x, work, centred=False):
     """Projected, damped Levenberg-Marquardt on the goals' residual from x (k,) (improved in place):
     each step solves (A + damping diag(A)) step = -J^T r, A = J^T J, with the variables at a limit
-    that the step would push further out held (an active set), and is accepted when the cost falls.
+    that the step would push further out held (an active set), and is accepted when the cost falls;
+    it stops once every goal is met. centred: Bounds goals aimed at their goal frames (see residual).
     Returns (converged, cost, evaluations)."""
     lower, upper, continuous = limits
     tol, rot_tol, angular_weight, iterations = settings[0], settings[1], settings[2], int(settings[3])
     frames, jac, axes, r, J, A, grad, step, trial, errors, M, scratch, first, second = work
     nvar = x.shape[0]
-    cost = _evaluate(tree, goals, angular_weight, x, work, True)
+    cost = _evaluate(tree, goals, angular_weight, x, work, True, centred)
     evaluations = 1
     if _converged(goals, x, work, tol, rot_tol):
         return True, cost, evaluations
@@ -441,19 +443,23 @@ def descend(tree, goals, limits, settings, x, work):
                 for b in range(nvar):
                     A[a, b] = 0.0
                     A[b, a] = 0.0
+        floor = 0.0  # the damping's floor in every direction: a rank-deficient A (the rows of a Bounds goal
+        for a in range(nvar):  # inside its bounds vanish) would otherwise take huge steps in its null space
+            floor += A[a, a]
+        floor *= 1e-3 / nvar
         improved = False
         while damping < 1e10:
             for a in range(nvar):
                 for b in range(nvar):
                     M[a, b] = A[a, b]
-                M[a, a] = A[a, a] * (1.0 + damping) + damping * 1e-6 + 1e-12
+                M[a, a] = A[a, a] + damping * (A[a, a] + floor) + 1e-12
             if not _cholesky_solve(M, grad, step):
                 damping *= 10.0
                 continue
             for a in range(nvar):
                 trial[a] = x[a] + step[a]
             _settle(trial, lower, upper, continuous)
-            new_cost = _evaluate(tree, goals, angular_weight, trial, work, True)
+            new_cost = _evaluate(tree, goals, angular_weight, trial, work, True, centred)
             evaluations += 1
             if new_cost < cost:
                 x[:] = trial
@@ -543,7 +549,10 @@ def search(tree, goals, limits, settings, x0, seed, x_out):
         for j in range(nvar):
             x[j] = 0.5 * (lower[j] + upper[j])
     _settle(x, lower, upper, continuous)
-    done, cost, evaluations = descend(tree, goals, limits, settings, x, work)
+    # Bounds goals aimed at their goal frames (a pose's smooth residual; a descent stops as soon as
+    # every goal is within its bounds), except in the descents from redrawn answers (every other
+    # cycle), which aim at the bounds themselves (where the goal frame cannot be reached)
+    done, cost, evaluations = descend(tree, goals, limits, settings, x, work, True)
     x_out[:] = x
     best = cost
     if done:
@@ -573,7 +582,7 @@ def search(tree, goals, limits, settings, x0, seed, x_out):
         else:
             candidate[:] = x_out
             _redraw_unmet(tree, goals, limits, settings, candidate, work, state)
-        done, c, used = descend(tree, goals, limits, settings, candidate, work)
+        done, c, used = descend(tree, goals, limits, settings, candidate, work, chosen >= 0)
         evaluations += used
         if chosen >= 0 and c < costs[chosen]:
             food[chosen] = candidate
