@@ -667,3 +667,189 @@ class ChunkedTableWriter:
             self.close()
         else:
             self.discard()
+
+
+# ------------------------------------------------------------------------------- goal target tables
+# A table of per-row targets for an IK of goals (beekin solve-batch / solve-path --goals): columns
+# named "<goal name>.<field>", the goal's name as in its goals file (compared without case and
+# surrounding spaces, as every column name). The fields of each kind of goal, in groups; a group
+# not given keeps the goal's own value from the file in every row, a group given in part is an error.
+GOAL_FIELD_GROUPS = {
+    "position": ("x", "y", "z"),
+    "quaternion": QUATERNION_COLUMNS,
+    "rpy": RPY_COLUMNS,
+    "rotvec": ROTVEC_COLUMNS,
+    "direction": ("dx", "dy", "dz"),
+    "value": ("value",),
+}
+_ORIENTATION_GROUPS = ("quaternion", "rpy", "rotvec")
+GOAL_GROUPS = {  # goal type -> the groups its rows may give ("orientation": one of _ORIENTATION_GROUPS)
+    "Pose": ("position", "orientation"), "Bounds": ("position", "orientation"), "Position": ("position",),
+    "Orientation": ("orientation",), "Axis": ("position", "direction"), "Direction": ("direction",),
+    "LookAt": ("position",), "Joint": ("value",),
+}
+_BARE_FIELDS = frozenset(f for fields in GOAL_FIELD_GROUPS.values() for f in fields)
+
+
+@dataclass(frozen=True)
+class GoalTargetTable:
+    """targets: one entry per goal, None (the table gives it nothing: its own target in every row)
+    or a list of m targets in the form beekin.IK(goals=...).solve_batch's targets= takes; rows (m,)
+    the 0-based data row of each; skipped: messages for the rows left out; passthrough: {column:
+    (m,) values} of the columns that name no goal; columns: {goal name: its columns in the file}."""
+
+    targets: list
+    rows: np.ndarray
+    skipped: list[str]
+    passthrough: dict
+    columns: dict
+
+
+def read_goal_targets(path, goals) -> GoalTargetTable:
+    """The per-row targets of `goals` (beekin.goals goals, e.g. from a goals file) from a table at
+    `path` (.csv or .parquet) with columns "<goal name>.<field>" (see GOAL_GROUPS; fields x, y, z
+    [m], one orientation qw, qx, qy, qz or roll, pitch, yaw [rad] or rx, ry, rz [rad], dx, dy, dz,
+    value [rad or m]). A bad row (a cell that is no number, a target its goal refuses) is reported
+    and skipped; a column that names an unknown goal or field, a group given in part, or no goal
+    column at all is an error. The table is read whole."""
+    from .goals import Goal
+
+    path = Path(path)
+    kind = _file_format(path)
+    require("pandas", "reading target tables")
+    if kind == "parquet":
+        require("pyarrow", "reading Parquet files")
+    check_input_file(path, InvalidInputError)
+    with _reading(path, kind):
+        frame = _read_csv(path) if kind == "csv" else _read_parquet(path)
+    frame.columns = _check_names(path, frame.columns)
+    if len(frame) == 0:
+        raise InvalidInputError(f"{path}: no data rows")
+    by_name = {}
+    for g, goal in enumerate(goals):
+        if not isinstance(goal, Goal):
+            raise InvalidInputError(f"goals must be beekin.goals goals; got {goal!r}")
+        by_name.setdefault(goal.name.strip().lower(), []).append(g)
+    given: dict[int, dict[str, str]] = {}  # goal -> {field: column}
+    passthrough_names = []
+    for column in frame.columns:
+        prefix, dot, field_name = column.rpartition(".")
+        if not dot:
+            if column in _BARE_FIELDS:
+                raise InvalidInputError(f"{path}: column {_names([column])} names no goal; a goal's column is "
+                                        f"'<goal name>.{column}' (goals: {_names(g.name for g in goals)})")
+            passthrough_names.append(column)
+            continue
+        prefix = prefix.strip()
+        if prefix not in by_name:
+            raise InvalidInputError(f"{path}: column {_names([column])}: no goal is named {prefix!r}; goals: "
+                                    f"{_names(g.name for g in goals)}")
+        if len(by_name[prefix]) > 1:
+            raise InvalidInputError(f"{path}: column {_names([column])}: goals {_names(goals[g].name for g in by_name[prefix])} "
+                                    "differ only in case; rename one in the goals file")
+        g = by_name[prefix][0]
+        goal = goals[g]
+        allowed = [f for group in _groups_of(goal) for f in GOAL_FIELD_GROUPS[group]]
+        field_name = field_name.strip()
+        if field_name not in allowed:
+            raise InvalidInputError(f"{path}: column {_names([column])}: a {type(goal).__name__} goal's fields are "
+                                    f"{', '.join(allowed)}")
+        given.setdefault(g, {})[field_name] = column
+    if not given:
+        raise InvalidInputError(f"{path}: no column names a goal; name them '<goal name>.<field>' "
+                                f"(goals: {_names(g.name for g in goals)}), e.g. {_names([goals[0].name + '.x'])}")
+    groups: dict[int, list[str]] = {}
+    for g, fields in given.items():
+        goal = goals[g]
+        chosen = []
+        for group in _groups_of(goal):
+            names = GOAL_FIELD_GROUPS[group]
+            present = [f for f in names if f in fields]
+            if present and len(present) < len(names):
+                missing = [f"{goal.name}.{f}" for f in names if f not in fields]
+                raise InvalidInputError(f"{path}: columns {_names(fields[f] for f in present)} need "
+                                        f"{_names(missing)} too")
+            if present:
+                chosen.append(group)
+        forms = [c for c in chosen if c in _ORIENTATION_GROUPS]
+        if len(forms) > 1:
+            raise InvalidInputError(f"{path}: goal {goal.name!r} is given two orientations ({' and '.join(forms)}); "
+                                    "keep one")
+        groups[g] = chosen
+    m = len(frame)
+    values = {g: {f: _numbers(frame[c]) for f, c in fields.items()} for g, fields in given.items()}
+    per_goal: dict[int, list] = {g: [None] * m for g in given}
+    skipped: list[tuple[int, str]] = []
+    keep = np.ones(m, dtype=bool)
+    for g, fields in given.items():  # cells that are no finite number: the row skipped
+        for f, column in fields.items():
+            bad = np.flatnonzero(~np.isfinite(values[g][f]) & keep)
+            for r in bad:
+                cell = frame[column].iloc[r]
+                if cell is None or (not isinstance(cell, str) and pd.isna(cell)):
+                    why = "the cell is missing"
+                else:
+                    shown = cell if isinstance(cell, str) else format(cell, "g")
+                    if len(shown) > MAX_CELL_ECHO:
+                        shown = f"{shown[:MAX_CELL_ECHO]}... ({len(shown)} characters)"
+                    why = f"{shown!r} is not a finite number"
+                skipped.append((int(r), f"row {r}: column {_names([column])}: {why}"))
+                keep[r] = False
+    for r in np.flatnonzero(keep):
+        for g in given:
+            goal = goals[g]
+            try:
+                target = _goal_target(goal, groups[g], {f: float(v[r]) for f, v in values[g].items()})
+                goal.data(target)  # the goal's own checks (a zero direction, a quaternion far from unit)
+            except InvalidInputError as exc:
+                skipped.append((int(r), f"row {r}: goal {goal.name!r}: {exc}"))
+                keep[r] = False
+                break
+            per_goal[g][r] = target
+    skipped.sort(key=lambda item: item[0])
+    messages = [message for _, message in skipped]
+    if not keep.any():
+        raise InvalidInputError(f"{path}: no valid rows; first problem: {messages[0]}")
+    kept = np.flatnonzero(keep)
+    targets = [None if g not in per_goal else [per_goal[g][r] for r in kept] for g in range(len(goals))]
+    passthrough = {c: frame[c].to_numpy()[keep] for c in passthrough_names}
+    return GoalTargetTable(targets, kept, messages, passthrough,
+                           {goals[g].name: list(fields.values()) for g, fields in given.items()})
+
+
+def _groups_of(goal) -> list[str]:
+    out = []
+    for group in GOAL_GROUPS[type(goal).__name__]:
+        out.extend(_ORIENTATION_GROUPS if group == "orientation" else (group,))
+    return out
+
+
+def _goal_target(goal, groups: list[str], cells: dict):
+    """The target of `goal` in one row: the groups given from the row's cells, the rest the goal's own."""
+    from . import targets as _targets
+    from ._validate import as_orientation
+
+    kind = type(goal).__name__
+
+    def vec(names):
+        return np.array([cells[n] for n in names])
+
+    rotation = None
+    for form in _ORIENTATION_GROUPS:
+        if form in groups:
+            rotation = as_orientation(vec(GOAL_FIELD_GROUPS[form]), form, what=f"{goal.name} orientation")
+    position = vec(GOAL_FIELD_GROUPS["position"]) if "position" in groups else None
+    if kind in ("Pose", "Bounds"):
+        own_position, own_rotation = _targets.one_target(goal.target)
+        return (own_position if position is None else position, own_rotation if rotation is None else rotation)
+    if kind == "Orientation":
+        return rotation
+    if kind in ("Position", "LookAt"):
+        return position
+    if kind == "Axis":
+        own_position, own_direction = goal.target
+        direction = vec(GOAL_FIELD_GROUPS["direction"]) if "direction" in groups else own_direction
+        return (own_position if position is None else position, direction)
+    if kind == "Direction":
+        return vec(GOAL_FIELD_GROUPS["direction"])
+    return cells["value"]

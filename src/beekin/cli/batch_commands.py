@@ -9,6 +9,7 @@ from .._optional import require
 from ..exceptions import InvalidInputError
 from .core_commands import ROBOT_HELP, _collision_options
 from .output import plain
+from .goal_commands import GOAL_TARGETS_HELP, GOALS_EPILOG, GOALS_HELP
 from .plan_command import add_plan_arguments, cmd_plan_path
 from .arguments import (EXIT_CODES_HELP, EXIT_NOT_REACHED, EXIT_OK, add_joint_state_arguments, add_seed_argument,
                         add_time_limit_argument, add_xacro_argument, finite_float, joint_columns, output_path, parameter_help,
@@ -28,16 +29,20 @@ PLOT_POSES = 20_000  # solve-path --plot: poses kept for the figure (evenly spac
 
 
 def add_parsers(sub) -> None:
-    p = sub.add_parser("solve-batch", help="solve many targets from a CSV or Parquet file", epilog=EXIT_CODES_HELP)
+    p = sub.add_parser("solve-batch", help="solve many targets from a CSV or Parquet file",
+                       epilog=EXIT_CODES_HELP + "; " + GOALS_EPILOG)
     p.add_argument("robot", help=ROBOT_HELP)
-    p.add_argument("--targets", required=True, help=TARGETS_HELP)
+    p.add_argument("--targets", required=True, help=TARGETS_HELP + "; " + GOAL_TARGETS_HELP)
+    p.add_argument("--goals", metavar="FILE", help=GOALS_HELP + "; one solve per row of --targets; the results "
+                   "add '<goal name>.position_error', '.angle_error' and '.success' columns")
     p.add_argument("--out", type=output_path, help="results table (.csv or .parquet)")
     _common(p)
     p.add_argument("--workers", type=int, default=None, help="threads (default: all cores)")
     p.add_argument("--all", action="store_true",
                    help="every distinct solution of every row (long format: row, branch, copies, q..., errors)")
-    p.add_argument("--chunk-rows", type=positive_int, default=DEFAULT_CHUNK_ROWS, metavar="N",
-                   help=f"rows read, solved and written at a time: memory stays bounded (default {DEFAULT_CHUNK_ROWS})")
+    p.add_argument("--chunk-rows", type=positive_int, default=None, metavar="N",
+                   help=f"rows read, solved and written at a time: memory stays bounded (default {DEFAULT_CHUNK_ROWS}; "
+                        "not with --goals, whose table is read whole)")
     p.add_argument("--scheduler", metavar="tcp://HOST:PORT",
                    help="solve on this Dask cluster (the cluster extra); same answers as a local run")
     add_joint_state_arguments(p, q0_help="joint-state seed: start every row's search from these joint values "
@@ -45,16 +50,18 @@ def add_parsers(sub) -> None:
     p.set_defaults(func=cmd_solve_batch)
 
     p = sub.add_parser("solve-path", help="follow a path of targets, warm-starting each from the last",
-                       epilog=EXIT_CODES_HELP)
+                       epilog=EXIT_CODES_HELP + "; " + GOALS_EPILOG)
     p.add_argument("robot", help=ROBOT_HELP)
-    p.add_argument("--targets", required=True, help=TARGETS_HELP + "; in path order")
+    p.add_argument("--targets", required=True, help=TARGETS_HELP + "; in path order; " + GOAL_TARGETS_HELP)
+    p.add_argument("--goals", metavar="FILE", help=GOALS_HELP + "; the path's row i is pose i, warm-started from "
+                   "the answer before; the results add the per-goal columns of solve-batch --goals")
     p.add_argument("--out", type=output_path, required=True, help="joint path table (.csv or .parquet)")
     p.add_argument("--max-step", type=finite_float, default=None, help="largest allowed joint step [rad]; larger is a jump")
     p.add_argument("--plot", help=f"PNG of the joint angles along the path (of at most {PLOT_POSES:,} evenly spaced "
                                   "poses and the failed ones: memory stays bounded)")
-    p.add_argument("--chunk-rows", type=positive_int, default=DEFAULT_CHUNK_ROWS, metavar="N",
+    p.add_argument("--chunk-rows", type=positive_int, default=None, metavar="N",
                    help=f"poses read, solved and written at a time, each piece warm-started from the last "
-                        f"(default {DEFAULT_CHUNK_ROWS})")
+                        f"(default {DEFAULT_CHUNK_ROWS}; not with --goals, whose table is read whole)")
     add_joint_state_arguments(p)
     _common(p)
     add_plan_arguments(p)
@@ -141,6 +148,10 @@ def cmd_solve_batch(args: argparse.Namespace) -> int:
     from ..batch import connect_scheduler
     from ..targets_io import check_table_path, iter_targets, read_targets
 
+    if args.goals is not None:
+        from .goal_commands import cmd_solve_batch_goals
+
+        return cmd_solve_batch_goals(args)
     robot = robot_from_args(args)
     if getattr(args, "all", False):
         if args.q0 is not None:
@@ -153,7 +164,7 @@ def cmd_solve_batch(args: argparse.Namespace) -> int:
     options = dict(solver=args.solver, seed=args.seed, workers=args.workers, tol=args.tol, rot_tol=args.rot_tol,
                    tool=args.tool, orientation_weight=args.rot_weight, q_ref=args.q_ref,
                    posture_weight=args.posture_weight, x0=args.q0, **_collision_options(args), **solver_params(args))
-    chunks = iter_targets(args.targets, args.chunk_rows)
+    chunks = iter_targets(args.targets, args.chunk_rows or DEFAULT_CHUNK_ROWS)
     first = next(chunks)  # the file's first chunk read (and its errors raised) before the output is opened
     client = None if args.scheduler is None else connect_scheduler(args.scheduler)  # one connection per run
     try:
@@ -312,6 +323,10 @@ def cmd_solve_path(args: argparse.Namespace) -> int:
     from ..api import solve_path
     from ..targets_io import ChunkedTableWriter, count_rows, iter_targets, read_targets
 
+    if args.goals is not None:
+        from .goal_commands import cmd_solve_path_goals
+
+        return cmd_solve_path_goals(args)
     if args.plan:
         return cmd_plan_path(args, _result_frame, read_targets)
     for flag in ("max_joint_speed", "time_column", "window"):
@@ -326,7 +341,7 @@ def cmd_solve_path(args: argparse.Namespace) -> int:
         from ..plotting._figure import check_figure_path
 
         check_figure_path(args.plot)  # refuse an unusable figure name before the work
-    chunks = iter_targets(args.targets, args.chunk_rows)
+    chunks = iter_targets(args.targets, args.chunk_rows or DEFAULT_CHUNK_ROWS)
     first = next(chunks)
     sampler = _PlotSample(count_rows(args.targets) if args.plot else None)
     pending: list[str] = []

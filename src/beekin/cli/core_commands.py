@@ -6,6 +6,7 @@ import argparse
 import sys
 
 from .output import plain
+from .goal_commands import GOALS_EPILOG, GOALS_HELP
 from .arguments import (EXIT_CODES_HELP, EXIT_NOT_REACHED, EXIT_OK, SOLVER_NAMES, add_joint_state_arguments, add_seed_argument,
                         add_time_limit_argument, add_xacro_argument, finite_float, joint_columns, parameter_help, print_json,
                         robot_from_args, solver_params)
@@ -38,9 +39,14 @@ def add_parsers(sub) -> None:
     add_xacro_argument(p)
     p.set_defaults(func=cmd_fk)
 
-    p = sub.add_parser("solve", help="inverse kinematics of one target", epilog=EXIT_CODES_HELP)
+    p = sub.add_parser("solve", help="inverse kinematics of one target, or of a goals file's goals",
+                       epilog=EXIT_CODES_HELP + "; " + GOALS_EPILOG)
     p.add_argument("robot", help=ROBOT_HELP)
-    p.add_argument("--position", nargs=3, type=finite_float, required=True, metavar=("X", "Y", "Z"), help="target (m)")
+    p.add_argument("--position", nargs=3, type=finite_float, metavar=("X", "Y", "Z"),
+                   help="target (m); required unless --goals is given")
+    p.add_argument("--goals", metavar="FILE", help=GOALS_HELP + "; prints q and each goal's errors and success "
+                   "(--json: the result with a 'goals' list); takes --q0, --seed, --tol, --rot-tol, --rot-weight, "
+                   "--param (iterations, sources, cycles, patience) and --time-limit")
     p.add_argument("--tool", nargs=3, type=finite_float, metavar=("XS", "YS", "ZS"), help="tool point in the flange/tool frame [m]")
     p.add_argument("--solver", default="hybrid", help=f"one of: {', '.join(SOLVER_NAMES)} (default hybrid)")
     add_seed_argument(p)
@@ -208,6 +214,14 @@ def cmd_solve(args: argparse.Namespace) -> int:
     from ..robot.model import PRISMATIC
     from ..api import solve
 
+    if args.goals is not None:
+        from .goal_commands import cmd_solve_goals
+
+        return cmd_solve_goals(args)
+    if args.position is None:
+        from ..exceptions import InvalidInputError
+
+        raise InvalidInputError("give the target as --position X Y Z (or the goals of a goals file as --goals FILE)")
     robot = robot_from_args(args)
     orientation = orientation_from_args(args)
     if args.all or args.max_solutions is not None or args.free_joint is not None:
