@@ -260,8 +260,8 @@ def _weight(value) -> float:
 
 def _numbers(count: int, what: str):
     def convert(value):
-        if isinstance(value, (str, bool)) or not isinstance(value, list) or len(value) != count \
-                or any(isinstance(v, bool) for v in value):
+        if not isinstance(value, list) or len(value) != count \
+                or any(isinstance(v, bool) or not isinstance(v, (int, float)) for v in value):
             raise InvalidInputError(f"must be {count} numbers ({what}); got {_validate._shown(value)}")
         return _validate.float_array(value, f"{count} numbers")
     return convert

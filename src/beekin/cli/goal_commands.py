@@ -20,8 +20,13 @@ GOAL_TARGETS_HELP = ("with --goals: a table (.csv or .parquet) of per-row target
                      "value [rad or m]); a goal or field without columns keeps the file's target in every row; "
                      "other columns (id, ...) are copied to the results; read whole")
 
-GOALS_EPILOG = ("a goals file is described in the README's 'Goals files' section; its errors name the file, line, "
-                "goal (numbered from 0) and key, and exit 2")
+GOALS_EPILOG = ("goals file keys by type (besides type, name, link, weight): Pose: position [m] and one orientation "
+                "(quat with quat_order = \"wxyz\" or \"xyzw\", rpy [rad], rotvec [rad] or matrix, 3 rows); Position: "
+                "position; Orientation: one orientation; Axis: position, direction, axis (default \"z\"); "
+                "Direction: direction, axis; LookAt: point, axis; Bounds: position, one orientation, lower and "
+                "upper (6 numbers: x, y, z [m], rx, ry, rz [rad]); Joint: joint (its name) and value [rad or m]; "
+                "link left out: a single-chain robot's tool frame; goals are numbered from 0, and a bad file gets "
+                "one line naming the file, line, goal and key, and exit status 2 (README: Goals files)")
 
 # Options that do not apply with --goals: (attribute, its default, the flag); given, they are refused.
 _SOLVE_ONLY = (("position", None, "--position"), ("quat", None, "--quat"), ("quat_xyzw", None, "--quat-xyzw"),
