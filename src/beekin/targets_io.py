@@ -712,8 +712,6 @@ def read_goal_targets(path, goals) -> GoalTargetTable:
     value [rad or m]). A bad row (a cell that is no number, a target its goal refuses) is reported
     and skipped; a column that names an unknown goal or field, a group given in part, or no goal
     column at all is an error. The table is read whole."""
-    from .goals import Goal
-
     path = Path(path)
     kind = _file_format(path)
     require("pandas", "reading target tables")
@@ -727,7 +725,7 @@ def read_goal_targets(path, goals) -> GoalTargetTable:
         raise InvalidInputError(f"{path}: no data rows")
     by_name = {}
     for g, goal in enumerate(goals):
-        if not isinstance(goal, Goal):
+        if type(goal).__name__ not in GOAL_GROUPS or not isinstance(getattr(goal, "name", None), str):
             raise InvalidInputError(f"goals must be beekin.goals goals; got {goal!r}")
         by_name.setdefault(goal.name.strip().lower(), []).append(g)
     given: dict[int, dict[str, str]] = {}  # goal -> {field: column}
