@@ -151,7 +151,7 @@ def cmd_solve_batch(args: argparse.Namespace) -> int:
     if args.goals is not None:
         from .goal_commands import cmd_solve_batch_goals
 
-        return cmd_solve_batch_goals(args)
+        return cmd_solve_batch_goals(args, _result_frame)
     robot = robot_from_args(args)
     if getattr(args, "all", False):
         if args.q0 is not None:
@@ -326,7 +326,7 @@ def cmd_solve_path(args: argparse.Namespace) -> int:
     if args.goals is not None:
         from .goal_commands import cmd_solve_path_goals
 
-        return cmd_solve_path_goals(args)
+        return cmd_solve_path_goals(args, _result_frame)
     if args.plan:
         return cmd_plan_path(args, _result_frame, read_targets)
     for flag in ("max_joint_speed", "time_column", "window"):

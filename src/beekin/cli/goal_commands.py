@@ -164,10 +164,10 @@ def _read_targets(args: argparse.Namespace, ik):
     return table
 
 
-def cmd_solve_batch_goals(args: argparse.Namespace) -> int:
+def cmd_solve_batch_goals(args: argparse.Namespace, result_frame) -> int:
+    """solve-batch --goals; result_frame: solve-batch's results table (batch_commands._result_frame)."""
     import numpy as np
 
-    from .batch_commands import _result_frame
     from ..targets_io import write_table
 
     refuse_other_options(args, _EVERY + _BATCH_ONLY)
@@ -176,7 +176,7 @@ def cmd_solve_batch_goals(args: argparse.Namespace) -> int:
     result = ik.solve_batch(targets=table.targets, seed=args.seed, workers=args.workers, x0=args.q0)
     if args.out:
         extra = {**_goal_columns(ik, result.goal_errors, args.tol, args.rot_tol), "nfev": result.nfev}
-        write_table(args.out, _result_frame(robot, table.rows, result.q, result.position_error,
+        write_table(args.out, result_frame(robot, table.rows, result.q, result.position_error,
                                             result.orientation_error, result.success, extra, table.passthrough))
     summary = {**result.summary(), "skipped_rows": len(table.skipped), "targets": args.targets, "goals": args.goals,
                "goal_success_rates": {name: float(np.mean(values)) for name, values in
@@ -191,8 +191,8 @@ def cmd_solve_batch_goals(args: argparse.Namespace) -> int:
     return EXIT_OK if bool(np.all(result.success)) else EXIT_NOT_REACHED
 
 
-def cmd_solve_path_goals(args: argparse.Namespace) -> int:
-    from .batch_commands import _result_frame
+def cmd_solve_path_goals(args: argparse.Namespace, result_frame) -> int:
+    """solve-path --goals; result_frame as for cmd_solve_batch_goals."""
     from ..targets_io import write_table
 
     refuse_other_options(args, _EVERY + _PATH_ONLY)
@@ -200,7 +200,7 @@ def cmd_solve_path_goals(args: argparse.Namespace) -> int:
     table = _read_targets(args, ik)
     result = ik.solve_path(targets=table.targets, q0=args.q0, seed=args.seed, max_step=args.max_step)
     extra = {**_goal_columns(ik, result.goal_errors, args.tol, args.rot_tol), "step": result.steps}
-    write_table(args.out, _result_frame(robot, table.rows, result.q, result.position_error, result.orientation_error,
+    write_table(args.out, result_frame(robot, table.rows, result.q, result.position_error, result.orientation_error,
                                         result.success, extra, table.passthrough))
     failed = result.failed_index
     summary = {"robot": robot.name, "solver": result.solver, "goals": args.goals, "poses": len(result.q),
