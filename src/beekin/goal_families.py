@@ -4,8 +4,8 @@ An Axis goal on a 6-joint arm with a closed form leaves one angle free, the rota
 axis: its solutions are families, curves over that angle. They are sampled by sweeping the angle
 over a full turn (`samples` values) and solving every sampled pose in closed form in one compiled
 call (beekin.multi.solution_table), the solutions of consecutive samples joined into families by
-continuity. Any other goal set is sampled by repeated searches from different seeds, distinct
-answers kept.
+continuity. Any other goal set is sampled by repeated searches from starts spread over the joint
+limits, distinct answers kept.
 """
 
 from __future__ import annotations
@@ -138,9 +138,11 @@ def _repeated(search, targets, samples: int, max_solutions, distinct_tol: float,
     if not distinct_tol > 0:
         raise InvalidInputError(f"distinct_tol must be > 0; got {distinct_tol!r}")
     rng = np.random.default_rng(seed)
+    lower, upper, _ = search.limits
     found = []
-    for _ in range(samples):
-        result = search.solve(targets, None, int(rng.integers(2 ** 62)))
+    for _ in range(samples):  # each search from its own start, spread over the limits
+        start = search.full(rng.uniform(lower, upper))
+        result = search.solve(targets, start, int(rng.integers(2 ** 62)))
         if not result.success:
             continue
         if all(_distances(_wrapped(search.model), result.q[None], other.q[None])[0, 0] > distinct_tol for other in found):
@@ -148,4 +150,4 @@ def _repeated(search, targets, samples: int, max_solutions, distinct_tol: float,
         if max_solutions is not None and len(found) >= max_solutions:
             break
     return Solutions(found, branch=list(range(len(found))), complete=False, robot=search.model,
-                     warning=f"sampled by {samples} searches from different seeds; distinct answers kept")
+                     warning=f"sampled by {samples} searches from spread starts; distinct answers kept")
