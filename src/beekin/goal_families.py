@@ -11,15 +11,16 @@ limits, distinct answers kept.
 from __future__ import annotations
 
 import math
+import time
 
 import numpy as np
 
-from ._kernels import goals as kernels
 from .exceptions import InvalidInputError, InvalidParameterError
-from .goals import Axis
+from .goals import Axis, GoalReport
 from .kinematics.decompose import turn_joints
-from .kinematics.tips import tip_rows
+from .kinematics.fk import fk_batch
 from .multi import Solutions, solution_table
+from .result import results_of_shared_rows
 from .orientation import rotation_z_onto
 from .robot.model import Robot
 from .solvers.redundant import Sweep
@@ -55,19 +56,33 @@ def _wrapped(model) -> np.ndarray:
     return np.asarray(model.continuous, dtype=bool)
 
 
-def _distances(wrap: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """(len(a), len(b)) max-norm joint distances [rad or m] of the rows of a (p, n) and b (r, n), the
-    `wrap` (n,) joints' differences wrapped into [-pi, pi)."""
-    d = a[:, None, :] - b[None, :, :]
-    d = np.where(wrap, (d + np.pi) % (2 * np.pi) - np.pi, d)
-    return np.abs(d).max(axis=-1)
+def _distance(model, a: np.ndarray, b: np.ndarray) -> float:
+    """The max-norm joint distance [rad or m] of a (n,) and b (n,), modulo a turn where a joint wraps."""
+    d = a - b
+    d = np.where(_wrapped(model), (d + np.pi) % (2 * np.pi) - np.pi, d)
+    return float(np.abs(d).max())
 
 
 def families(rows: np.ndarray, qs: np.ndarray, samples: int, model, jump: float) -> np.ndarray:
-    """(K,) the family of each solution: rows (K,) their sample index, qs (K, n); a solution joins the
-    family of the nearest solution of the sample before (the first sample's that of the last, closing
-    the turn) when within `jump` [rad or m] on every joint (modulo a turn where a joint wraps)."""
+    """(K,) the family of each solution: rows (K,) their sample index (ascending), qs (K, n). The
+    solutions of each sample are matched one to one with those of the sample before (the first
+    sample's with the last's, closing the turn) at the least total joint distance (scipy's
+    linear_sum_assignment; modulo a turn where a joint wraps), each pair joining one family; where
+    the two samples have different counts (a family leaving the joint limits), only pairs within
+    `jump` [rad or m] on every joint."""
+    from scipy.optimize import linear_sum_assignment
+
+    bounds = np.searchsorted(rows, np.arange(samples + 1))
+    counts = np.diff(bounds)
+    width = int(counts.max()) if len(rows) else 0
+    slot = np.arange(len(rows)) - bounds[rows]  # each solution's place within its sample
+    padded = np.full((samples, width, qs.shape[1]), np.nan)
+    padded[rows, slot] = qs
+    d = padded[:, :, None, :] - np.roll(padded, 1, axis=0)[:, None, :, :]  # sample s against s - 1
     wrap = _wrapped(model)
+    d = np.where(wrap, (d + np.pi) % (2 * np.pi) - np.pi, d)
+    with np.errstate(invalid="ignore"):
+        distance = np.abs(d).max(axis=-1)  # (samples, width, width), NaN where a slot is empty
     parent = list(range(len(rows)))
 
     def root(i):
@@ -76,18 +91,17 @@ def families(rows: np.ndarray, qs: np.ndarray, samples: int, model, jump: float)
             i = parent[i]
         return i
 
-    by_sample = [np.flatnonzero(rows == s) for s in range(samples)]
-    for s in range(samples):
-        here, before = by_sample[s], by_sample[s - 1]
-        if not here.size or not before.size:
+    for s in range(0 if samples >= 3 else 1, samples):
+        previous = (s - 1) % samples
+        here, before = counts[s], counts[previous]
+        if not here or not before:
             continue
-        d = _distances(wrap, qs[here], qs[before])
-        nearest = d.argmin(axis=1)
-        for i, k in zip(here, nearest):
-            if d[np.searchsorted(here, i), k] <= jump:
-                parent[root(int(i))] = root(int(before[k]))
-    roots = [root(i) for i in range(len(rows))]
-    return np.unique(roots, return_inverse=True)[1]
+        block = distance[s, :here, :before]
+        bound = np.inf if here == before else jump  # as many solutions: one to one, however far
+        for i, k in zip(*linear_sum_assignment(block)):
+            if block[i, k] <= bound:
+                parent[root(bounds[s] + i)] = root(bounds[previous] + k)
+    return np.unique([root(i) for i in range(len(rows))], return_inverse=True)[1]
 
 
 def solve_all_goals(search, closed_form_ik, targets, *, samples: int = 64, max_solutions=None,
@@ -105,33 +119,44 @@ def solve_all_goals(search, closed_form_ik, targets, *, samples: int = 64, max_s
 
 def _axis_families(search, ik, data, samples: int, max_solutions) -> Solutions:
     angles, positions, rotations = swept_poses(data[0], samples)
+    t0 = time.perf_counter()
     table = solution_table(ik, positions, rotations, seed=None, workers=1, one_call=True, options={})
     keep = np.flatnonzero(table.success)
+    keep = keep[np.argsort(table.row[keep], kind="stable")]
     rows, qs = table.row[keep], table.q[keep]
     model = search.model
-    family = families(rows, qs, samples, model, jump=max(0.5, 8.0 * 2.0 * math.pi / samples))
+    family = families(rows, qs, samples, model, jump=max(1.0, 16.0 * 2.0 * math.pi / samples))
     order = np.lexsort((rows, family))
     if max_solutions is not None:
         order = order[:max_solutions]
-    results = [_entry(search, qs[i], table.total_time_s / max(len(order), 1)) for i in order]
-    branches = [qs[order][family[order] == f] for f in np.unique(family[order])]
-    sample_of = [rows[order][family[order] == f] for f in np.unique(family[order])]
+    qs, rows, family = np.ascontiguousarray(qs[order]), rows[order], family[order]
+    position_errors, angle_errors = _axis_errors(model, qs, data[0])
+    goal = search.goals[0]
+    tol, rot_tol = search.tol, search.rot_tol
+    reports = [(GoalReport(goal.name, "Axis", goal.link, pe, ae, pe <= tol and ae <= rot_tol),)
+               for pe, ae in zip(position_errors.tolist(), angle_errors.tolist())]
+    values = [(pe, ae, pe + ae) for pe, ae in zip(position_errors.tolist(), angle_errors.tolist())]
+    elapsed = time.perf_counter() - t0
+    shared = (elapsed / max(len(order), 1), model.name, tol, rot_tol, search.joint_names, search.params, "goals",
+              0, 0, "the goal was not reached within the tolerances")
+    results = results_of_shared_rows(shared, qs, values, tol, rot_tol, reports)
+    ids = np.unique(family)
     sweep = Sweep(free_joint=-1, interval=(0.0, 2.0 * math.pi), values=angles,
-                  method="closed form over the angle about the tool axis", branches=branches, samples=sample_of)
-    count = len(branches)
-    return Solutions(results, branch=family[order].tolist(), complete=False, robot=model, sweep=sweep,
-                     sample=rows[order].tolist(),
-                     warning=(f"an Axis goal leaves the rotation about the tool axis free: {count} "
+                  method="closed form over the angle about the tool axis",
+                  branches=[qs[family == f] for f in ids], samples=[rows[family == f] for f in ids])
+    return Solutions(results, branch=np.searchsorted(ids, family).tolist(), complete=False, robot=model,
+                     sweep=sweep, sample=rows.tolist(),
+                     warning=(f"an Axis goal leaves the rotation about the tool axis free: {len(ids)} "
                               f"families of solutions, sampled at {samples} angles over a full turn"))
 
 
-def _entry(search, q: np.ndarray, time_s: float):
-    x = q[search.free]
-    errors = np.empty((len(search.goals), 2))
-    kind, chain, weight, row = search.codes
-    kernels.goal_errors(kind, chain, search.data, tip_rows(search.packed, x), x, errors)
-    success = bool(kernels.within(errors, search.tol, search.rot_tol))
-    return search._result(q, errors, success, kernels.ENDED_CONVERGED, 0, 0, time_s)
+def _axis_errors(robot: Robot, qs: np.ndarray, data: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(position errors (K,) [m], axis angles (K,) [rad]) of an Axis goal's data row (24,) at qs (K, n)."""
+    poses = fk_batch(robot, qs)
+    position = np.linalg.norm(poses[:, :3, 3] - data[0:3], axis=1)
+    axis = poses[:, :3, :3] @ data[12:15]
+    angle = np.arctan2(np.linalg.norm(np.cross(axis, data[15:18]), axis=1), axis @ data[15:18])
+    return position, angle
 
 
 def _repeated(search, targets, samples: int, max_solutions, distinct_tol: float, seed) -> Solutions:
@@ -145,7 +170,7 @@ def _repeated(search, targets, samples: int, max_solutions, distinct_tol: float,
         result = search.solve(targets, start, int(rng.integers(2 ** 62)))
         if not result.success:
             continue
-        if all(_distances(_wrapped(search.model), result.q[None], other.q[None])[0, 0] > distinct_tol for other in found):
+        if all(_distance(search.model, result.q, other.q) > distinct_tol for other in found):
             found.append(result)
         if max_solutions is not None and len(found) >= max_solutions:
             break

@@ -14,7 +14,7 @@
 | ``Direction(link, direction, axis="z")`` | the axis along direction | direction | [rad] |
 | ``LookAt(link, point, axis="z")`` | the axis pointing from the origin at the point | point | [rad] |
 | ``Bounds(link, T, lower, upper)`` | the frame within per-axis bounds of T, in T's frame: position (x, y, z) [m], then rotation vector [rad] | a pose | how far outside: [m], [rad] |
-| ``Joint(name, value)`` | a joint at a value [rad or m] | value | [rad or m] |
+| ``Joint(name, value)`` | a joint at a value [rad or m] | value | [rad] (revolute) or [m] (prismatic) |
 
 ``link=None`` is the tool frame of a single-chain robot. ``axis`` is "x", "y", "z", "-x", "-y", "-z"
 or a (3,) vector in the link frame. A goal's ``weight`` (> 0) scales its share of the objective
@@ -27,6 +27,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from typing import NamedTuple
 
 import numpy as np
 
@@ -283,11 +284,11 @@ class Joint(Goal):
 GOAL_TYPES = {cls.__name__: cls for cls in (Pose, Position, Orientation, Axis, Direction, LookAt, Bounds, Joint)}
 
 
-@dataclass(frozen=True)
-class GoalReport:
+class GoalReport(NamedTuple):
     """How one goal ended: its name, kind ("Pose", ...), link, position_error [m] and angle_error
-    [rad] (None where the goal has no such part; Bounds: how far outside; Joint: |q - value| in the
-    unit of the joint), and success (within the tolerances)."""
+    [rad] (None where the goal has no such part; Bounds: how far outside; Joint: |q - value| in
+    angle_error for a revolute joint [rad], in position_error for a prismatic one [m]), and success
+    (within the tolerances)."""
 
     name: str
     kind: str

@@ -361,10 +361,10 @@ def _table_in_one_call(ik, template, positions, rotations, seed, workers: int) -
                 warnings[i] = sols.warning
         return found
 
-    instance.all_batch(template, positions[:1], rotations[:1],  # compiled or loaded before the clock starts
-                       refill=lambda indices: [ik.solve_all(positions[i], rotations[i], seed=0) for i in indices])
-    previous = set_threads(workers)
+    previous = set_threads(workers)  # (the one-row call too: a parallel call waits for every thread)
     try:
+        instance.all_batch(template, positions[:1], rotations[:1],  # compiled or loaded before the clock starts
+                           refill=lambda indices: [ik.solve_all(positions[i], rotations[i], seed=0) for i in indices])
         start = time.perf_counter()
         row, branch, q, pe, re, fun, copies, _found = instance.all_batch(template, positions, rotations, refill=refill)
         total = time.perf_counter() - start

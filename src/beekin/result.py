@@ -108,7 +108,7 @@ class IKResult:
             out["collision_free"] = bool(self.collision_free)
             out["closest_pair"] = list(self.closest_pair) if self.closest_pair else None
         if self.goals is not None:
-            out["goals"] = [dict(vars(report)) for report in self.goals]
+            out["goals"] = [report._asdict() for report in self.goals]
         if history:
             out["history"] = [float(v) for v in self.history]
         return out
@@ -171,14 +171,15 @@ def table_row(table, i: int, nfev: int, time_s: float, missed: str) -> IKResult:
 
 
 def results_of_shared_rows(shared: tuple, qs: np.ndarray, values: list, tol: float,
-                           rot_tol: float) -> list[IKResult]:
+                           rot_tol: float, goals: list | None = None) -> list[IKResult]:
     """IKResults of the rows of one compiled call that answered many at once (a closed form's
     branches). shared: what they share, (time_s [s] (the call's time shared out), robot name,
     tol [m], rot_tol [rad], joint_names, params (each result gets its own copy), solver name,
     nfev, nit, missed: the start of the message of a row that misses a tolerance). Row i's q is qs[i] (k, n) (a view, kept), its position error [m], orientation error
     [rad] and objective values[i] (pe, re, fun), success and status from tol [m] and rot_tol [rad];
     the fields every row shares derived from `shared` on first read (_SharedField), so listing 16
-    branches builds 7 dict entries each, not 20."""
+    branches builds 7 dict entries each, not 20. goals: None, or row i's `goals` field (its goal
+    reports) as goals[i]."""
     new = object.__new__
     out = []
     append = out.append
@@ -194,6 +195,9 @@ def results_of_shared_rows(shared: tuple, qs: np.ndarray, values: list, tol: flo
         d["status"] = _CONVERGED if ok else _MISSED
         d["_shared"] = shared
         append(r)
+    if goals is not None:
+        for r, reports in zip(out, goals):
+            r.__dict__["goals"] = reports
     return out
 
 
