@@ -29,6 +29,31 @@ TWO_ARMS = """<robot name="two_arms">
 </robot>"""
 
 
+TWO_ARMS_MJCF = """<mujoco model="two_arm_mj">
+  <compiler angle="radian"/>
+  <worldbody>
+    <body name="torso" pos="0 0 0.5"><geom size="0.05"/>
+      <joint name="torso_joint" type="hinge" axis="0 0 1" range="-1.5 1.5" limited="true"/>
+      <body name="l1" pos="0 0.2 0.3"><geom size="0.02"/>
+        <joint name="l_shoulder" type="hinge" axis="0 1 0" range="-2 2" limited="true"/>
+        <body name="l2" pos="0 0 -0.3"><geom size="0.02"/>
+          <joint name="l_elbow" type="hinge" axis="1 0 0" range="-2 2" limited="true"/>
+          <body name="left_hand" pos="0 0 -0.25"><joint name="l_wrist" type="hinge" axis="0 0 1" range="-3 3" limited="true"/><geom size="0.02"/></body>
+        </body>
+      </body>
+      <body name="r1" pos="0 -0.2 0.3"><geom size="0.02"/>
+        <joint name="r_shoulder" type="hinge" axis="0 1 0" range="-2 2" limited="true"/>
+        <body name="r2" pos="0 0 -0.3"><geom size="0.02"/>
+          <joint name="r_elbow" type="hinge" axis="1 0 0" range="-2 2" limited="true"/>
+          <body name="right_hand" pos="0 0 -0.25"><joint name="r_wrist" type="hinge" axis="0 0 1" range="-3 3" limited="true"/><geom size="0.02"/></body>
+        </body>
+      </body>
+    </body>
+  </worldbody>
+</mujoco>
+"""
+
+
 def _arm(side: str, y: float) -> str:
     s = side[0]
     return f"""
@@ -86,6 +111,23 @@ def test_fk_of_any_link_of_a_chain_from_a_file(two_arms):
     q = _random_q(arm, 2)
     elbow = beekin.load_robot(two_arms, base_link="base", tip_link="l3")
     np.testing.assert_allclose(beekin.fk(arm, q, link="l3"), fk_reference(elbow, q[:elbow.dof]), atol=1e-12)
+
+
+def test_an_mjcf_tree_from_its_bodies_solves_both_hands(tmp_path):
+    path = tmp_path / "two_arms.xml"
+    path.write_text(TWO_ARMS_MJCF)
+    tree = beekin.load_robot(str(path), tips=["left_hand", "right_hand"])
+    assert tree.joint_names.count("torso_joint") == 1 and tree.dof == 7
+    q = _random_q(tree, 3)
+    hands = [beekin.fk(tree, q, link=tip)[:3, 3] for tip in tree.tips]
+    chain = beekin.load_robot(str(path), tip_link="right_hand")
+    np.testing.assert_allclose(
+        beekin.fk(tree, q, link="right_hand"),
+        fk_reference(chain, q[[tree.joint_names.index(n) for n in chain.joint_names]]), atol=1e-12)
+    result = beekin.IK(tree, goals=[Position(tip, p) for tip, p in zip(tree.tips, hands)], tol=TOL).solve(seed=0)
+    assert result.success
+    for tip, p in zip(tree.tips, hands):
+        assert np.linalg.norm(beekin.fk(tree, result.q, link=tip)[:3, 3] - p) < 1e-8
 
 
 # ------------------------------------------------------------------ each goal kind, single chain
