@@ -54,6 +54,24 @@ TWO_ARMS_MJCF = """<mujoco model="two_arm_mj">
 """
 
 
+TWO_ARMS_SDF = """<?xml version="1.0"?>
+<sdf version="1.9">
+  <model name="two_arms_sdf">
+    <link name="base"/>
+    <link name="torso"><pose relative_to="torso_joint"/></link>
+    <joint name="torso_joint" type="revolute"><parent>base</parent><child>torso</child>
+      <pose relative_to="base">0 0 0.5 0 0 0</pose><axis><xyz>0 0 1</xyz><limit><lower>-1.5</lower><upper>1.5</upper></limit></axis></joint>
+    <link name="left_hand"><pose relative_to="l_joint"/></link>
+    <joint name="l_joint" type="revolute"><parent>torso</parent><child>left_hand</child>
+      <pose relative_to="torso">0 0.2 0.3 0 0 0</pose><axis><xyz>0 1 0</xyz><limit><lower>-2</lower><upper>2</upper></limit></axis></joint>
+    <link name="right_hand"><pose relative_to="r_joint"/></link>
+    <joint name="r_joint" type="revolute"><parent>torso</parent><child>right_hand</child>
+      <pose relative_to="torso">0 -0.2 0.3 0 0 0</pose><axis><xyz>1 0 0</xyz><limit><lower>-2</lower><upper>2</upper></limit></axis></joint>
+  </model>
+</sdf>
+"""
+
+
 def _arm(side: str, y: float) -> str:
     s = side[0]
     return f"""
@@ -128,6 +146,17 @@ def test_an_mjcf_tree_from_its_bodies_solves_both_hands(tmp_path):
     assert result.success
     for tip, p in zip(tree.tips, hands):
         assert np.linalg.norm(beekin.fk(tree, result.q, link=tip)[:3, 3] - p) < 1e-8
+
+
+def test_an_sdf_tree_shares_its_torso(tmp_path):
+    path = tmp_path / "two_arms.sdf"
+    path.write_text(TWO_ARMS_SDF)
+    tree = beekin.load_robot(str(path), base="base", tips=["left_hand", "right_hand"])
+    assert tree.joint_names == ("torso_joint", "l_joint", "r_joint")
+    q = np.array([0.3, 0.2, -0.1])
+    for tip, joints in (("left_hand", [0, 1]), ("right_hand", [0, 2])):
+        chain = beekin.load_robot(str(path), base_link="base", tip_link=tip)
+        np.testing.assert_allclose(beekin.fk(tree, q, link=tip), fk_reference(chain, q[joints]), atol=1e-12)
 
 
 # ------------------------------------------------------------------ each goal kind, single chain
