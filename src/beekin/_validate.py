@@ -172,7 +172,9 @@ def as_position(value, name: str = "target position") -> np.ndarray:
     arr = float_array(value, f"{name} (x, y, z) [m]")
     if arr.shape != (3,):
         raise InvalidInputError(f"{name} must be 3 numbers (x, y, z) in metres; got shape {arr.shape}")
-    _check_coordinates(arr, name, rows=False)
+    x, y, z = arr.tolist()
+    if not (abs(x) <= MAX_POSITION and abs(y) <= MAX_POSITION and abs(z) <= MAX_POSITION):  # (NaN fails too)
+        _check_coordinates(arr, name, rows=False)  # the message
     return np.ascontiguousarray(arr)
 
 

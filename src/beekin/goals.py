@@ -46,12 +46,24 @@ def unit_vector(value, what: str) -> np.ndarray:
             raise InvalidInputError(f"{what} must be one of {', '.join(_AXES)} or 3 numbers; got {value!r}")
         return np.array(_AXES[value.lower()])
     arr = _validate.float_array(value, f"{what} (3 numbers)")
-    if arr.shape != (3,) or not np.all(np.isfinite(arr)):
+    if arr.shape != (3,):
         raise InvalidInputError(f"{what} must be 3 finite numbers; got {_validate._shown(value)}")
-    norm = float(np.linalg.norm(arr))
-    if not norm > 1e-12 or not math.isfinite(norm):
+    x, y, z = arr.tolist()
+    norm = math.sqrt(x * x + y * y + z * z)
+    if not math.isfinite(norm):  # a NaN or an infinite component (or an overflow)
+        raise InvalidInputError(f"{what} must be 3 finite numbers; got {_validate._shown(value)}")
+    if not norm > 1e-12:
         raise InvalidInputError(f"{what} is {arr.tolist()}: a zero vector has no direction")
-    return arr / norm
+    return np.array((x / norm, y / norm, z / norm))
+
+
+def _tool_axis(goal) -> np.ndarray:
+    """The goal's tool axis (3,), unit, in the link frame: checked once, then kept on the goal."""
+    axis = goal.__dict__.get("_axis_vector")
+    if axis is None:
+        axis = unit_vector(goal.axis, f"{goal.name} axis")
+        object.__setattr__(goal, "_axis_vector", axis)
+    return axis
 
 
 def _weight(value) -> float:
@@ -166,7 +178,7 @@ class Axis(Goal):
             raise InvalidInputError(f"{self.name} target must be a (position, direction) pair")
         out = np.zeros(codes.DATA)
         out[0:3] = _validate.as_position(target[0], f"{self.name} position")
-        out[12:15] = unit_vector(self.axis, f"{self.name} axis")
+        out[12:15] = _tool_axis(self)
         out[15:18] = unit_vector(target[1], f"{self.name} direction")
         return out
 
@@ -185,7 +197,7 @@ class Direction(Goal):
 
     def data(self, target) -> np.ndarray:
         out = np.zeros(codes.DATA)
-        out[12:15] = unit_vector(self.axis, f"{self.name} axis")
+        out[12:15] = _tool_axis(self)
         out[15:18] = unit_vector(target, f"{self.name} direction")
         return out
 
@@ -204,7 +216,7 @@ class LookAt(Goal):
 
     def data(self, target) -> np.ndarray:
         out = np.zeros(codes.DATA)
-        out[12:15] = unit_vector(self.axis, f"{self.name} axis")
+        out[12:15] = _tool_axis(self)
         out[15:18] = _validate.as_position(target, f"{self.name} point")
         return out
 
