@@ -420,23 +420,59 @@ def row_axis(args, rng, name: str) -> tuple[list[dict], str]:
 
 
 def solve_all_row(args, ik, robot, axis_of, check, name):
-    """ik.solve_all(targets=...) of the Axis goal: a row, or a note where this beekin lacks it."""
+    """ik.solve_all(targets=...) of the Axis goal (every entry read and checked by FK), and where the
+    sweep runs in closed form, its coverage of a ground truth: at GROUND_TRUTH_ANGLES random spins
+    about the tool axis, the spread search's every solution (beekin.solve_all, solver="hybrid",
+    numerical: independent of the closed form) each matched to the nearest entry (modulo a turn)."""
     try:
         ik.solve_all(targets=[axis_of[0]], seed=0)
     except Exception as exc:  # noqa: BLE001 - any failure: the row is skipped with its reason
         return f"solve_all of an Axis goal on {name} not timed: it raised {type(exc).__name__}: {exc}"
-    times, checks, counts = [], [], []
+    times, checks, counts, families, covered, truth = [], [], [], [], 0, 0
+    rng = np.random.default_rng(args.seed)
     for i, target in enumerate(axis_of):
         t0 = time.perf_counter()
         sols = ik.solve_all(targets=[target], seed=i)
+        qs = [np.asarray(s.q) for s in sols]
         times.append(time.perf_counter() - t0)
-        qs = [np.asarray(s.q) for s in sols] if hasattr(sols, "__iter__") else []
         entries = [check(q, target) for q in qs]
         counts.append(len(qs))
         checks.append((bool(entries) and all(e[0] for e in entries), max((e[1] for e in entries), default=math.nan),
                        max((e[2] for e in entries), default=math.nan), any(e[3] for e in entries)))
-    return summary("solve_all (free axis)", name, f"beekin ik.solve_all (median {int(np.median(counts))} "
-                   "answers, all checked)", times, checks)
+        if sols.sweep is None or i >= GROUND_TRUTH_TARGETS:
+            continue
+        families.append(len(sols.sweep.branches))
+        table = np.array(qs)
+        for angle in rng.uniform(0, 2 * math.pi, GROUND_TRUTH_ANGLES):
+            pose = np.eye(4)
+            pose[:3, 3] = target[0]
+            pose[:3, :3] = spun(target[1], angle)
+            for found in beekin.solve_all(robot, pose, solver="hybrid", tol=TOL, rot_tol=ROT_TOL, seed=0):
+                if not found.success:
+                    continue
+                truth += 1
+                apart = (table - found.q + math.pi) % (2 * math.pi) - math.pi
+                covered += bool(np.abs(apart).max(axis=1).min() < COVERED_WITHIN)
+    label = f"beekin ik.solve_all (median {int(np.median(counts))} answers, all checked"
+    if truth:
+        label += (f"; median {int(np.median(families))} families; {100 * covered / truth:.1f} % of {truth} "
+                  f"ground-truth solutions within {COVERED_WITHIN} rad of an entry")
+    return summary("solve_all (free axis)", name, label + ")", times, checks)
+
+
+GROUND_TRUTH_TARGETS = 5  # targets whose solve_all is checked against the ground truth
+GROUND_TRUTH_ANGLES = 12  # spins about the tool axis per target
+COVERED_WITHIN = 0.35  # [rad] on every joint: the 64 samples are 5.6 degrees apart
+
+
+def spun(direction: np.ndarray, angle: float) -> np.ndarray:
+    """A rotation (3, 3) whose z axis is `direction` (unit), spun by `angle` [rad] about it."""
+    z = direction / np.linalg.norm(direction)
+    x = np.cross([0.0, 0.0, 1.0] if abs(z[2]) < 0.9 else [1.0, 0.0, 0.0], z)
+    x /= np.linalg.norm(x)
+    y = np.cross(z, x)
+    c, s = math.cos(angle), math.sin(angle)
+    return np.column_stack([c * x + s * y, -s * x + c * y, z])
 
 
 def row_bounds(args, rng, name: str) -> list[dict]:

@@ -543,11 +543,12 @@ def search(tree, goals, limits, settings, x0, seed, x_out):
     nvar = lower.shape[0]
     work = workspace(tree, goals, nvar)
     x = np.empty(nvar)
+    state = new_state(seed)
     if x0.shape[0] == nvar:
         x[:] = x0
-    else:
-        for j in range(nvar):
-            x[j] = 0.5 * (lower[j] + upper[j])
+    else:  # the middle of the limits, moved off it by up to a tenth of each range (the middle is
+        for j in range(nvar):  # often singular: a stretched arm, aligned wrist axes)
+            x[j] = 0.5 * (lower[j] + upper[j]) + 0.1 * symmetric(state) * (upper[j] - lower[j])
     _settle(x, lower, upper, continuous)
     # Bounds goals aimed at their goal frames (a pose's smooth residual; a descent stops as soon as
     # every goal is within its bounds), except in the descents from redrawn answers (every other
@@ -557,7 +558,6 @@ def search(tree, goals, limits, settings, x0, seed, x_out):
     best = cost
     if done:
         return ENDED_CONVERGED, best, evaluations, 0
-    state = new_state(seed)
     food = np.empty((sources, nvar))
     costs = np.empty(sources)
     trials = np.zeros(sources, dtype=np.int64)
