@@ -168,7 +168,8 @@ def test_ikresult_from_fields_equals_the_constructor():
     fields = dict(q=np.zeros(2), fun=0.5, position_error=0.5, orientation_error=None, success=False,
                   status=Status.MAX_ITERATIONS, message="m", nfev=3, nit=2, time_s=0.1, solver="hybrid",
                   params={"sn": 6}, history=np.ones(2), robot="r", tol=1e-6, rot_tol=None,
-                  min_clearance=0.02, collision_free=True, closest_pair=("link3", "table"), joint_names=("a", "b"))
+                  min_clearance=0.02, collision_free=True, closest_pair=("link3", "table"), joint_names=("a", "b"),
+                  goals=None)
     assert {f.name for f in dataclasses.fields(IKResult)} == set(fields)
     fast, slow = IKResult._from_fields(dict(fields)), IKResult(**fields)
     assert repr(fast) == repr(slow) and fast.to_dict(history=True) == slow.to_dict(history=True)

@@ -363,7 +363,7 @@ class Analytic(Solver):
                  f"{pe:.3g} m, orientation error {re if re is not None else 0.0:.3g} rad"),
                 "nfev": 1, "nit": 1, "time_s": per, "solver": "analytic", "params": dict(params),
                 "history": fun[i:i + 1], "robot": name, "tol": tol, "rot_tol": rot_tol,
-                "joint_names": problem.robot.joint_names}))
+                "joint_names": problem.robot.joint_names, "goals": None}))
         return out
 
     def lists_every_branch(self, problem) -> bool:

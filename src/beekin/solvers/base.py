@@ -315,7 +315,7 @@ class Solver:
             "params": None, "history": None, "robot": problem.robot.name, "tol": problem.tol,
             "rot_tol": None if problem.orientation is None else problem.rot_tol,
             "min_clearance": None, "collision_free": None, "closest_pair": None,
-            "joint_names": problem.robot.joint_names,
+            "joint_names": problem.robot.joint_names, "goals": None,
         }
 
 
