@@ -4,13 +4,14 @@ errors beekin raises on purpose become one line on stderr and exit status 2, nev
 from __future__ import annotations
 
 import argparse
+import os
 import sys
 
 from ..exceptions import BeekinError
 from . import (batch_commands, compare_command, compile_command, core_commands, plot_command, study_commands,
                view_command)
 from .output import plain
-from .signals import describe, exit_status, interrupt_of, signals_as_interrupts
+from .signals import SIGNALS, describe, exit_status, interrupt_of, signals_as_interrupts
 
 # Sub-command modules, in the order `beekin --help` lists them.
 COMMAND_MODULES = [core_commands, batch_commands, plot_command, compare_command, study_commands, view_command,
@@ -64,4 +65,22 @@ def main(argv: list[str] | None = None) -> int:
         print(plain(f"beekin {args.command}: error: cannot access{where}: {exc.strerror or exc}"), file=sys.stderr)
         return 2
 
+
+INTERRUPTED = frozenset(128 + int(signum) for signum in SIGNALS)  # main's statuses after SIGINT, SIGTERM, SIGHUP
+
+
+def run() -> None:
+    """The `beekin` command (and `python -m beekin`): main(), then exit with its status. After a
+    signal the process ends with os._exit, its output streams flushed first: where the signal
+    interrupted code CPython was running for an import, CPython itself ends the process by SIGINT
+    at exit, whatever status main returned; the status promised is 128 + the signal's number."""
+    code = main()
+    if code in INTERRUPTED:
+        for stream in (sys.stdout, sys.stderr):
+            try:
+                stream.flush()
+            except (OSError, ValueError):  # a closed pipe: nothing more to say
+                pass
+        os._exit(code)
+    sys.exit(code)
 
