@@ -346,3 +346,137 @@ def test_cli_view_binding_errors_are_one_line_exit_2_and_every_interface_warns()
     finally:
         if proc.poll() is None:
             proc.kill()
+
+
+# --------------------------------------------------------------------------- a viewer of goals (beekin.goals)
+
+TWO_ARMS = """<robot name="two_arms">
+  <link name="base"/><link name="torso"/><link name="head"/><link name="camera"/>
+  {links}
+  <joint name="torso_joint" type="revolute"><parent link="base"/><child link="torso"/>
+    <origin xyz="0 0 0.5"/><axis xyz="0 0 1"/><limit lower="-1.5" upper="1.5"/></joint>
+  <joint name="neck" type="revolute"><parent link="torso"/><child link="head"/>
+    <origin xyz="0 0 0.4"/><axis xyz="0 1 0"/><limit lower="-1" upper="1"/></joint>
+  <joint name="camera_mount" type="fixed"><parent link="head"/><child link="camera"/>
+    <origin xyz="0.1 0 0.05"/></joint>
+  {joints}
+</robot>"""
+
+
+def _two_arm_urdf(path: Path) -> str:
+    links, joints = [], []
+    for side, y in (("left", 0.2), ("right", -0.2)):
+        s = side[0]
+        links.append(f'<link name="{s}1"/><link name="{s}2"/><link name="{s}3"/><link name="{side}_hand"/>')
+        chain = [("shoulder", "torso", f"{s}1", f"0 {y} 0.3", "0 1 0"), ("upper", f"{s}1", f"{s}2", "0 0 -0.1", "1 0 0"),
+                 ("elbow", f"{s}2", f"{s}3", "0 0 -0.3", "0 1 0"), ("wrist", f"{s}3", f"{side}_hand", "0 0 -0.25", "0 0 1")]
+        for name, parent, child, xyz, axis in chain:
+            joints.append(f'<joint name="{s}_{name}" type="revolute"><parent link="{parent}"/><child link="{child}"/>'
+                          f'<origin xyz="{xyz}"/><axis xyz="{axis}"/><limit lower="-2.5" upper="2.5"/></joint>')
+    path.write_text(TWO_ARMS.format(links="\n  ".join(links), joints="\n  ".join(joints)))
+    return str(path)
+
+
+@pytest.fixture(scope="module")
+def two_arms(tmp_path_factory):
+    urdf = _two_arm_urdf(tmp_path_factory.mktemp("tree") / "two_arms.urdf")
+    return beekin.load_robot(urdf, base="base", tips=["left_hand", "right_hand", "camera"])
+
+
+def _tree_targets(tree, q):
+    left, right, camera = (beekin.fk(tree, q, link=tip) for tip in tree.tips)
+    return [left, right[:3, 3], camera[:3, 3] + 0.9 * camera[:3, 0], float(q[tree.joint_names.index("r_wrist")])]
+
+
+def _q_of(tree, seed, torso):
+    q = np.random.default_rng(seed).uniform(0.7 * tree.lower, 0.7 * tree.upper)
+    q[tree.joint_names.index("torso_joint")] = torso
+    return q
+
+
+def test_a_viewer_of_goals_on_a_two_arm_tree_solves_each_goal_and_draws_every_chain(two_arms):
+    from beekin.goals import Joint, LookAt, Pose, Position
+
+    tree = two_arms
+    torso = 0.3
+    left, right, point, wrist = _tree_targets(tree, _q_of(tree, 1, torso))
+    goals = [Pose("left_hand", left), Position("right_hand", right), LookAt("camera", point, axis="x"),
+             Joint("r_wrist", wrist)]
+    with Viewer(tree, goals=goals, frozen={"torso_joint": torso}, port=_free_port(), tol=1e-8, rot_tol=1e-8) as v:
+        assert type(v).__name__ == "GoalsViewer" and v.state.success
+        assert set(v._gizmos) == {0, 1, 2} and set(v._goal_sliders) == {3}  # a gizmo per spatial goal, a slider
+        new = _tree_targets(tree, _q_of(tree, 2, torso))
+        for name, target in zip(v.names, new):  # each goal aimed anew, one at a time, by name
+            state = v.set_goal_target(name, target)
+        state = v.set_goal_target(0, new[0])  # by index
+        assert state.success and len(state.goals) == 4 and all(g.success for g in state.goals)
+        for report in state.goals:
+            assert report.position_error is None or report.position_error < 1e-8
+            assert report.angle_error is None or report.angle_error < 1e-8
+        q = state.q
+        assert q[tree.joint_names.index("torso_joint")] == torso  # frozen
+        # every chain drawn: its tip frame where beekin.fk puts that tip
+        for nodes, tip in zip(v._arms, tree.tips):
+            np.testing.assert_allclose(nodes.frames[-1].position, beekin.fk(tree, q, link=tip)[:3, 3], atol=1e-6)
+        hand = beekin.fk(tree, q, link="left_hand")
+        np.testing.assert_allclose(hand, new[0], atol=1e-7)
+        np.testing.assert_allclose(beekin.fk(tree, q, link="right_hand")[:3, 3], new[1], atol=1e-7)
+        camera = beekin.fk(tree, q, link="camera")
+        look = (new[2] - camera[:3, 3]) / np.linalg.norm(new[2] - camera[:3, 3])
+        assert np.linalg.norm(camera[:3, 0] - look) < 1e-7
+        assert abs(q[tree.joint_names.index("r_wrist")] - new[3]) < 1e-8
+        np.testing.assert_allclose(v._gizmos[1].position, new[1], atol=1e-6)  # the handle moved with its target
+        assert "| Pose left_hand |" in v._status.content and "every goal reached" in v._status.content
+        # a bad target: one line, nothing changed
+        before = v.state
+        for key, bad, words in ((1, (0.1, 0.2), "Position right_hand"), ("LookAt camera", (np.nan, 0, 0), "camera"),
+                                (0, (0.1, 0.2, 0.3), "Pose left_hand"), ("nope", new[1], "unknown goal"),
+                                (7, new[1], "out of range")):
+            with pytest.raises(InvalidInputError, match=words) as info:
+                v.set_goal_target(key, bad)
+            assert "\n" not in str(info.value)
+        after = v.state
+        np.testing.assert_array_equal(after.q, before.q)
+        np.testing.assert_array_equal(after.targets[1], before.targets[1])
+        np.testing.assert_array_equal(v._gizmos[1].position, before.targets[1])
+        with pytest.raises(InvalidInputError, match="set_goal_target"):
+            v.set_target(np.eye(4))
+
+
+def test_dragging_a_goal_gizmo_or_its_slider_solves_from_the_shown_q(two_arms):
+    from beekin.goals import Joint, Position
+
+    tree = two_arms
+    q0 = _q_of(tree, 3, 0.0)
+    hand = beekin.fk(tree, q0, link="left_hand")[:3, 3]
+    with Viewer(tree, goals=[Position("left_hand", hand), Joint("l_wrist", 0.5)], port=_free_port()) as v:
+        assert v.state.success
+        moved = hand + np.array([0.02, -0.01, 0.015])
+        v._gizmos[0].position = moved  # as a browser's drag sets it, then its callback
+        v._on_goal_drag(0, None)
+        state = v.state
+        assert state.success and np.linalg.norm(beekin.fk(tree, state.q, link="left_hand")[:3, 3] - moved) < 1e-6
+        np.testing.assert_allclose(state.targets[0], moved)
+        v._goal_sliders[1].value = -0.4  # the slider's callback solves
+        assert abs(v.state.q[tree.joint_names.index("l_wrist")] - v._goal_sliders[1].value) < 1e-6
+        assert v.state.targets[1] == pytest.approx(v._goal_sliders[1].value)
+
+
+def test_a_viewer_of_an_axis_goal_on_the_ur5_tool_frame():
+    from beekin.goals import Axis
+
+    ur5 = beekin.load_robot("ur5")
+    T = beekin.fk(ur5, [0.3, -1.0, 1.2, -0.5, 0.8, 0.2])
+    with Viewer("ur5", goals=[Axis(None, T[:3, 3], T[:3, 2])], port=_free_port()) as v:
+        T2 = beekin.fk(ur5, [0.5, -1.2, 1.0, -0.3, 0.6, 0.0])
+        state = v.set_goal_target("Axis tool", (T2[:3, 3], 2 * T2[:3, 2]))  # any length: a direction
+        found = beekin.fk(ur5, state.q)
+        np.testing.assert_allclose(v._arms[0].frames[-1].position, found[:3, 3], atol=1e-6)  # the drawn tool
+        assert state.success and state.goals[0].position_error < 1e-6 and state.goals[0].angle_error < 1e-6
+        assert np.linalg.norm(found[:3, 3] - T2[:3, 3]) < 1e-6 and found[:3, 2] @ T2[:3, 2] > 1 - 1e-9
+        gizmo_z = beekin.viewer.geometry.matrix_from_wxyz(v._gizmos[0].wxyz)[:, 2]
+        np.testing.assert_allclose(gizmo_z, T2[:3, 2], atol=1e-6)  # the gizmo's z axis is the direction
+        with pytest.raises(InvalidInputError, match="zero vector"):
+            v.set_goal_target(0, (T2[:3, 3], (0, 0, 0)))
+    with pytest.raises(InvalidInputError, match="does not apply"):
+        Viewer("ur5", goals=[Axis(None, T[:3, 3], T[:3, 2])], solver="mabc", port=_free_port())

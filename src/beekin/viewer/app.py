@@ -22,6 +22,7 @@ from ..kinematics.fk import as_joint_vector, fk
 from ..api import solve_all
 from ..orientation import rpy_to_matrix
 from ..robot.library import load_robot
+from ..robot.tree import RobotTree
 from ..scene import Scene, load_scene
 from ..solvers import solver_names
 from . import geometry
@@ -94,12 +95,23 @@ class Viewer:
             and its switches marked under the slider.
         urdf: optional URDF file whose meshes draw `robot` (its joint names must match).
         verbose: let viser print its own banner.
+        goals, frozen: an IK of goals instead of one target (beekin.goals; `robot` may then be a
+            RobotTree): one gizmo per goal, each dragged on its own, every goal solved together
+            (see beekin.viewer.goals_view.GoalsViewer for what it draws and its options; solver,
+            full_pose, path and scene do not apply there).
     """
+
+    def __new__(cls, robot=None, *args, goals=None, frozen=None, **kwargs):
+        if cls is Viewer and (goals is not None or frozen is not None or isinstance(robot, RobotTree)):
+            from .goals_view import GoalsViewer  # the viewer of an IK of goals
+
+            return super().__new__(GoalsViewer)
+        return super().__new__(cls)
 
     def __init__(self, robot, *, host: str = "127.0.0.1", port: int = 8080, solver: str = "hybrid",
                  full_pose: bool = True, seed: int = 0, path=None, urdf=None, scene=None,
-                 verbose: bool = False):
-        viser = _viser()
+                 verbose: bool = False, goals=None, frozen=None):
+        _viser()
         self.robot = load_robot(robot)
         self._scene = None if scene is None else (scene if isinstance(scene, Scene) else load_scene(scene))
         self._avoid = self._scene is not None  # solves keep clear of the scene while the robot has shapes for it
@@ -123,6 +135,19 @@ class Viewer:
         self._solutions = np.empty((0, self.robot.dof))
         self._ghosts: list[_ArmNodes] = []
 
+        self._start_server(host, port, verbose)
+        try:
+            self._build_scene(urdf if urdf is not None else _urdf_path(robot))
+            self._build_gui()
+            self._solve_now()
+        except BaseException:
+            self.server.stop()
+            raise
+
+    def _start_server(self, host: str, port: int, verbose: bool) -> None:
+        """Start viser's server on host:port, each address checked first (a one-line InvalidInputError
+        when it cannot be listened on; a UserWarning for an address beyond this machine)."""
+        viser = _viser()
         addresses = check_bind(host, port)  # before viser, whose server thread hangs on a failed bind
         self.server = viser.ViserServer(host=host, port=port, verbose=verbose)
         try:
@@ -134,10 +159,7 @@ class Viewer:
             if not all(_is_loopback(address) for address, _ in addresses):
                 warnings.warn(f"the viewer listens on {self.address}, {_reach_text(addresses)}: anyone who can "
                               "reach this machine there can see the robot and drive the solver (host 127.0.0.1 keeps "
-                              "it to this machine)", UserWarning, stacklevel=2)
-            self._build_scene(urdf if urdf is not None else _urdf_path(robot))
-            self._build_gui()
-            self._solve_now()
+                              "it to this machine)", UserWarning, stacklevel=3)
         except BaseException:
             self.server.stop()
             raise
@@ -372,6 +394,10 @@ class Viewer:
             for node in self._obstacles:
                 node.visible = bool(show)
 
+    def _mesh_base_link(self) -> str | None:
+        """The robot's base link in its URDF (None: the file's root)."""
+        return _chain_base(self.robot.source)
+
     def _load_urdf_meshes(self, path: Path):
         """ViserUrdf of the file when its visual meshes load, else None (capsules are drawn)."""
         try:
@@ -386,33 +412,36 @@ class Viewer:
             names = list(model.actuated_joint_names)
             if not set(self.robot.joint_names) <= set(names):
                 return None
-            base_link = _chain_base(self.robot.source) or model.base_link
+            base_link = self._mesh_base_link() or model.base_link
             frame = self.server.scene.add_frame("/urdf", show_axes=False)
             viewer_urdf = ViserUrdf(self.server, model, root_node_name="/urdf")
             return {"model": model, "handle": viewer_urdf, "frame": frame, "names": names, "base": base_link}
         except Exception:  # a file whose meshes do not load is drawn with capsules
             return None
 
-    def _add_arm(self, root: str, colour, opacity, *, frames: bool, links: bool = True) -> _ArmNodes:
+    def _add_arm(self, root: str, colour, opacity, *, frames: bool, links: bool = True, robot=None) -> _ArmNodes:
+        """The nodes of one chain (default the robot's own): capsule links, joint spheres, frames."""
+        robot = self.robot if robot is None else robot
         scene = self.server.scene
         nodes = _ArmNodes()
-        segments = len(self.robot.pre) + 1
+        segments = len(robot.pre) + 1
         if links:
             for i in range(segments):
                 nodes.links.append(scene.add_cylinder(f"{root}/link_{i}", radius=self._radius, height=1.0,
                                                       color=colour, opacity=opacity, cast_shadow=False))
-            for i in range(len(self.robot.joint_types) + 2):  # every chain joint, mimic ones too
+            for i in range(len(robot.joint_types) + 2):  # every chain joint, mimic ones too
                 nodes.joints.append(scene.add_icosphere(f"{root}/joint_{i}", radius=1.35 * self._radius,
                                                         color=JOINT_COLOUR if opacity is None else colour,
                                                         opacity=opacity, cast_shadow=False))
         if frames:
-            for i in range(self.robot.dof + 2):
+            for i in range(robot.dof + 2):
                 nodes.frames.append(scene.add_frame(f"{root}/frame_{i}", axes_length=3.5 * self._radius,
                                                     axes_radius=0.18 * self._radius))
         return nodes
 
-    def _pose_arm(self, nodes: _ArmNodes, q) -> None:
-        frames = geometry.arm_frames(self.robot, q)
+    def _pose_arm(self, nodes: _ArmNodes, q, robot=None) -> None:
+        """Pose one chain's nodes (default the robot's own) at its joint vector q."""
+        frames = geometry.arm_frames(self.robot if robot is None else robot, q)
         points = frames[:, :3, 3]
         if nodes.links:
             segments = geometry.segment_poses(points)
@@ -431,16 +460,21 @@ class Viewer:
 
     def _draw(self) -> None:
         self._pose_arm(self._arm, self._q)
-        if self._mesh_urdf is not None:
-            m = self._mesh_urdf
-            values = dict(zip(self.robot.joint_names, self._q))
-            cfg = np.array([values.get(name, 0.0) for name in m["names"]])
-            m["handle"].update_cfg(cfg)
-            to_base = m["model"].get_transform(m["base"], m["model"].base_link)
-            root = np.asarray(self.robot.base) @ np.linalg.inv(to_base)
-            m["frame"].position = root[:3, 3]
-            m["frame"].wxyz = geometry.wxyz(root[:3, :3])
+        self._pose_meshes(self.robot.base)
         self._update_panel()
+
+    def _pose_meshes(self, base_pose) -> None:
+        """The URDF's meshes at the joint vector shown, its base link at base_pose (4, 4)."""
+        if self._mesh_urdf is None:
+            return
+        m = self._mesh_urdf
+        values = dict(zip(self.robot.joint_names, self._q))
+        cfg = np.array([values.get(name, 0.0) for name in m["names"]])
+        m["handle"].update_cfg(cfg)
+        to_base = m["model"].get_transform(m["base"], m["model"].base_link)
+        root = np.asarray(base_pose) @ np.linalg.inv(to_base)
+        m["frame"].position = root[:3, 3]
+        m["frame"].wxyz = geometry.wxyz(root[:3, :3])
 
     def _build_gui(self) -> None:
         gui = self.server.gui
