@@ -480,3 +480,29 @@ def test_a_viewer_of_an_axis_goal_on_the_ur5_tool_frame():
             v.set_goal_target(0, (T2[:3, 3], (0, 0, 0)))
     with pytest.raises(InvalidInputError, match="does not apply"):
         Viewer("ur5", goals=[Axis(None, T[:3, 3], T[:3, 2])], solver="mabc", port=_free_port())
+
+
+def test_every_goal_kind_gets_its_gizmo_and_a_rotation_drag_turns_a_direction():
+    from scipy.spatial.transform import Rotation
+
+    from beekin.goals import Bounds, Direction, LookAt, Orientation
+
+    ur5 = beekin.load_robot("ur5")
+    T = beekin.fk(ur5, [0.3, -1.0, 1.2, -0.5, 0.8, 0.2])
+    loose = np.array([0.01, 0.01, 0.01, 0.05, 0.05, 0.05])
+    goals = [Bounds(None, T, -loose, loose), Orientation(None, T[:3, :3]), Direction(None, T[:3, 2]),
+             LookAt(None, T[:3, 3] + 0.5 * T[:3, 0], axis="x")]
+    with Viewer("ur5", goals=goals, port=_free_port()) as v:
+        assert v.state.success
+        flags = {i: (g._impl.props.disable_axes, g._impl.props.disable_rotations) for i, g in v._gizmos.items()}
+        assert flags == {0: (False, False), 1: (True, False), 2: (True, False), 3: (False, True)}
+        tool = beekin.fk(ur5, v.state.q)[:3, 3]
+        np.testing.assert_allclose(v._gizmos[2].position, tool, atol=1e-6)  # a rotation gizmo sits at its link
+        np.testing.assert_allclose(v._lines[3].position, 0.5 * (tool + goals[3].point), atol=1e-6)  # link -> point
+        turn = beekin.viewer.geometry.wxyz(beekin.viewer.geometry.matrix_from_wxyz(v._gizmos[2].wxyz)
+                                           @ Rotation.from_rotvec([0.01, 0.0, 0.0]).as_matrix())
+        v._gizmos[2].wxyz = turn  # a small turn of the Direction goal's gizmo
+        v._on_goal_drag(2, None)
+        z = beekin.viewer.geometry.matrix_from_wxyz(turn)[:, 2]
+        np.testing.assert_allclose(v.state.targets[2], z, atol=1e-9)
+        assert v.state.goals[2].name == "Direction tool"  # solved again (its report may miss: the goals now disagree)

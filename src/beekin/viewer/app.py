@@ -112,6 +112,8 @@ class Viewer:
                  full_pose: bool = True, seed: int = 0, path=None, urdf=None, scene=None,
                  verbose: bool = False, goals=None, frozen=None):
         _viser()
+        if goals is not None or frozen is not None:
+            raise InvalidInputError(f"goals are shown by Viewer itself (a GoalsViewer), not by {type(self).__name__}")
         self.robot = load_robot(robot)
         self._scene = None if scene is None else (scene if isinstance(scene, Scene) else load_scene(scene))
         self._avoid = self._scene is not None  # solves keep clear of the scene while the robot has shapes for it

@@ -181,7 +181,7 @@ class GoalsViewer(Viewer):
             targets = list(self._targets)
             targets[i] = self._normal(i, target)
             self._solve(targets)
-            self._place(i)
+            self._place_all()  # its gizmo, and the rotation gizmos that sit at their links
             return self.state
 
     def set_goal_targets(self, targets) -> GoalsViewerState:
@@ -397,9 +397,9 @@ class GoalsViewer(Viewer):
                 targets = list(self._targets)
                 targets[i] = self._normal(i, self._target_from_gizmo(i))
                 self._solve(targets)
-                if getattr(event, "phase", "end") == "end":  # a rotation gizmo at the link follows it
+                if getattr(event, "phase", "end") == "end":  # the rotation gizmos follow their links
                     for k in self._gizmos:
-                        if isinstance(self.goals[k], (Orientation, Direction)) and k != i:
+                        if isinstance(self.goals[k], (Orientation, Direction)):
                             self._place(k)
             except Exception as exc:  # shown in the panel: a drag must not kill the server thread
                 self._status.content = f"error: {exc}"
