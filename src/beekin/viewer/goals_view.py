@@ -300,9 +300,12 @@ class GoalsViewer(Viewer):
                 self._lines[i] = scene.add_cylinder(f"/goal_lines/{i}", radius=0.25 * r, height=1.0,
                                                     color=GOAL_COLOUR, opacity=0.7, cast_shadow=False)
             gizmo.on_update(lambda event, i=i: self._on_goal_drag(i, event))
-        points = [self._link_poses[link][:3, 3] for link in self._link_poses] or [base]
-        centre = 0.5 * np.mean(points, axis=0) + 0.5 * base
-        eye = np.array([0.75, -0.95, 0.45]) * self._reach * 1.2
+        # the camera: on the base, the goals' links and their gizmos, far enough to hold them all
+        points = np.array([base] + [pose[:3, 3] for pose in self._link_poses.values()]
+                          + [np.asarray(self._gizmo_pose(i)[0], dtype=float) for i in self._gizmos])
+        centre = points.mean(axis=0)
+        extent = max(float(np.linalg.norm(points - centre, axis=1).max()), 0.5 * self._reach)
+        eye = np.array([0.75, -0.95, 0.45]) / np.linalg.norm([0.75, -0.95, 0.45]) * 2.6 * extent
         self.server.initial_camera.position = tuple(centre + eye)
         self.server.initial_camera.look_at = tuple(centre)
 
