@@ -506,3 +506,34 @@ def test_every_goal_kind_gets_its_gizmo_and_a_rotation_drag_turns_a_direction():
         z = beekin.viewer.geometry.matrix_from_wxyz(turn)[:, 2]
         np.testing.assert_allclose(v.state.targets[2], z, atol=1e-9)
         assert v.state.goals[2].name == "Direction tool"  # solved again (its report may miss: the goals now disagree)
+
+
+def test_cli_view_goals_file_starts_and_bad_goals_are_one_line(tmp_path):
+    env = dict(os.environ, PYTHONPATH=str(ROOT / "src") + os.pathsep + os.environ.get("PYTHONPATH", ""))
+    p = beekin.fk("ur5", [0.3, -1.0, 1.2, -0.5, 0.8, 0.2])[:3, 3]
+    goals = tmp_path / "goals.toml"
+    goals.write_text(f'[[goal]]\ntype = "Position"\nname = "grip"\nposition = [{p[0]}, {p[1]}, {p[2]}]\n\n'
+                     '[[goal]]\ntype = "Joint"\njoint = "q6"\nvalue = 0.2\n')
+    proc = subprocess.Popen([sys.executable, "-m", "beekin", "view", "ur5", "--goals", str(goals), "--port",
+                             str(_free_port())], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env)
+    try:
+        line = ""
+        while not line.startswith("beekin view:"):
+            line = proc.stdout.readline()
+            assert line or proc.poll() is None, proc.stderr.read()
+        url = line.split()[line.split().index("at") + 1]
+        with urllib.request.urlopen(url, timeout=30) as page:
+            assert page.status == 200
+        proc.send_signal(signal.SIGINT)
+        assert proc.wait(timeout=20) == 130
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+    bad = tmp_path / "bad.toml"
+    bad.write_text('[[goal]]\ntype = "Joint"\njoint = "q9"\nvalue = 0.2\n')
+    for args, needle in ((["--goals", str(bad)], "unknown joint 'q9'"),
+                         (["--goals", str(goals), "--position-only"], "--position-only does not apply with --goals")):
+        out = subprocess.run([sys.executable, "-m", "beekin", "view", "ur5", *args], capture_output=True, text=True,
+                             env=env, timeout=300)
+        assert out.returncode == 2, out.stderr[-500:]
+        assert out.stderr.count("\n") == 1 and needle in out.stderr and "Traceback" not in out.stderr

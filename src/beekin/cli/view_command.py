@@ -1,4 +1,5 @@
-"""`beekin view ROBOT [--port N] [--host H] [--solver S] [--position-only] [--path FILE]`: the browser viewer."""
+"""`beekin view ROBOT [--port N] [--host H] [--solver S] [--position-only] [--path FILE] [--goals FILE]`: the
+browser viewer (with --goals: a gizmo per goal of a goals file, every goal solved live)."""
 
 from __future__ import annotations
 
@@ -24,8 +25,43 @@ def add_parsers(sub) -> None:
     add_seed_argument(p)  # seeds every live solve
     p.add_argument("--scene", metavar="FILE", help="obstacles (a TOML or JSON scene file): drawn, and avoided when "
                                                    "the robot has collision shapes")
+    p.add_argument("--goals", metavar="FILE", help="a goals file (beekin solve --goals: TOML, or JSON for .json): one "
+                   "gizmo per goal (a Joint goal: a slider), each dragged on its own and every goal solved together; "
+                   "its tips = [...] name the tips of a robot of several arms; --solver, --position-only, --path "
+                   "and --scene do not apply")
     add_xacro_argument(p)
     p.set_defaults(func=cmd_view)
+
+
+def _goals_viewer_arguments(args: argparse.Namespace) -> dict:
+    """Viewer's robot, goals and frozen joints of `beekin view --goals FILE`, each error one line
+    naming the file."""
+    from ..exceptions import BeekinError, InvalidInputError
+    from ..goals_file import read_goals_file
+    from ..ik import IK
+    from ..robot.library import load_robot
+    from .arguments import xacro_args
+
+    for given, flag in ((args.solver != "hybrid", f"--solver {args.solver}"), (args.position_only, "--position-only"),
+                        (args.path is not None, "--path"), (args.scene is not None, "--scene")):
+        if given:
+            raise InvalidInputError(f"{flag} does not apply with --goals (each goal says what it asks; the hybrid "
+                                    "solves them)")
+    spec = read_goals_file(args.goals)
+    tree = spec.robot or {}
+    try:
+        robot = load_robot(args.robot, xacro_args=xacro_args(args), package_dirs=getattr(args, "package_dir", None),
+                           tips=tree.get("tips"), base=tree.get("base"))
+    except BeekinError as exc:
+        if not tree:
+            raise
+        keys = " and ".join(repr(k) for k in ("tips", "base") if tree.get(k) is not None)
+        raise type(exc)(f"{args.goals}: key {keys}: {exc}") from None
+    try:
+        IK(robot, goals=spec.goals, frozen=spec.frozen)  # the goals checked against the robot, named by the file
+    except InvalidInputError as exc:
+        raise InvalidInputError(f"{args.goals}: {exc}") from None
+    return {"robot": robot, "goals": spec.goals, "frozen": spec.frozen}
 
 
 def cmd_view(args: argparse.Namespace) -> int:
@@ -37,10 +73,16 @@ def cmd_view(args: argparse.Namespace) -> int:
 
     if not 0 <= args.port <= 65535:
         raise InvalidInputError(f"--port {args.port}: use 0 .. 65535 (0: any free port)")
+    if args.goals is not None:
+        given = _goals_viewer_arguments(args)
+        options = {"goals": given["goals"], "frozen": given["frozen"]}
+        robot = given["robot"]
+    else:
+        options = {"solver": args.solver, "full_pose": not args.position_only, "path": args.path, "scene": args.scene}
+        robot = robot_from_args(args)
     with warnings.catch_warnings(record=True) as caught:  # the viewer's warnings, as one line each
         warnings.simplefilter("always", UserWarning)
-        viewer = Viewer(robot_from_args(args), host=args.host, port=args.port, solver=args.solver,
-                        full_pose=not args.position_only, seed=args.seed, path=args.path, scene=args.scene)
+        viewer = Viewer(robot, host=args.host, port=args.port, seed=args.seed, **options)
     for warning in caught:
         print(f"beekin view: warning: {plain(warning.message)}", file=sys.stderr, flush=True)
     listening = "" if viewer.url.endswith("//" + viewer.address) else f", listening on {viewer.address}"
