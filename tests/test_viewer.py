@@ -346,3 +346,194 @@ def test_cli_view_binding_errors_are_one_line_exit_2_and_every_interface_warns()
     finally:
         if proc.poll() is None:
             proc.kill()
+
+
+# --------------------------------------------------------------------------- a viewer of goals (beekin.goals)
+
+TWO_ARMS = """<robot name="two_arms">
+  <link name="base"/><link name="torso"/><link name="head"/><link name="camera"/>
+  {links}
+  <joint name="torso_joint" type="revolute"><parent link="base"/><child link="torso"/>
+    <origin xyz="0 0 0.5"/><axis xyz="0 0 1"/><limit lower="-1.5" upper="1.5"/></joint>
+  <joint name="neck" type="revolute"><parent link="torso"/><child link="head"/>
+    <origin xyz="0 0 0.4"/><axis xyz="0 1 0"/><limit lower="-1" upper="1"/></joint>
+  <joint name="camera_mount" type="fixed"><parent link="head"/><child link="camera"/>
+    <origin xyz="0.1 0 0.05"/></joint>
+  {joints}
+</robot>"""
+
+
+def _two_arm_urdf(path: Path) -> str:
+    links, joints = [], []
+    for side, y in (("left", 0.2), ("right", -0.2)):
+        s = side[0]
+        links.append(f'<link name="{s}1"/><link name="{s}2"/><link name="{s}3"/><link name="{side}_hand"/>')
+        chain = [("shoulder", "torso", f"{s}1", f"0 {y} 0.3", "0 1 0"), ("upper", f"{s}1", f"{s}2", "0 0 -0.1", "1 0 0"),
+                 ("elbow", f"{s}2", f"{s}3", "0 0 -0.3", "0 1 0"), ("wrist", f"{s}3", f"{side}_hand", "0 0 -0.25", "0 0 1")]
+        for name, parent, child, xyz, axis in chain:
+            joints.append(f'<joint name="{s}_{name}" type="revolute"><parent link="{parent}"/><child link="{child}"/>'
+                          f'<origin xyz="{xyz}"/><axis xyz="{axis}"/><limit lower="-2.5" upper="2.5"/></joint>')
+    path.write_text(TWO_ARMS.format(links="\n  ".join(links), joints="\n  ".join(joints)))
+    return str(path)
+
+
+@pytest.fixture(scope="module")
+def two_arms(tmp_path_factory):
+    urdf = _two_arm_urdf(tmp_path_factory.mktemp("tree") / "two_arms.urdf")
+    return beekin.load_robot(urdf, base="base", tips=["left_hand", "right_hand", "camera"])
+
+
+def _tree_targets(tree, q):
+    left, right, camera = (beekin.fk(tree, q, link=tip) for tip in tree.tips)
+    return [left, right[:3, 3], camera[:3, 3] + 0.9 * camera[:3, 0], float(q[tree.joint_names.index("r_wrist")])]
+
+
+def _q_of(tree, seed, torso):
+    q = np.random.default_rng(seed).uniform(0.7 * tree.lower, 0.7 * tree.upper)
+    q[tree.joint_names.index("torso_joint")] = torso
+    return q
+
+
+def test_a_viewer_of_goals_on_a_two_arm_tree_solves_each_goal_and_draws_every_chain(two_arms):
+    from beekin.goals import Joint, LookAt, Pose, Position
+
+    tree = two_arms
+    torso = 0.3
+    left, right, point, wrist = _tree_targets(tree, _q_of(tree, 1, torso))
+    goals = [Pose("left_hand", left), Position("right_hand", right), LookAt("camera", point, axis="x"),
+             Joint("r_wrist", wrist)]
+    with Viewer(tree, goals=goals, frozen={"torso_joint": torso}, port=_free_port(), tol=1e-8, rot_tol=1e-8) as v:
+        assert type(v).__name__ == "GoalsViewer" and v.state.success
+        assert set(v._gizmos) == {0, 1, 2} and set(v._goal_sliders) == {3}  # a gizmo per spatial goal, a slider
+        new = _tree_targets(tree, _q_of(tree, 2, torso))
+        for name, target in zip(v.names, new):  # each goal aimed anew, one at a time, by name
+            state = v.set_goal_target(name, target)
+        state = v.set_goal_target(0, new[0])  # by index
+        assert state.success and len(state.goals) == 4 and all(g.success for g in state.goals)
+        for report in state.goals:
+            assert report.position_error is None or report.position_error < 1e-8
+            assert report.angle_error is None or report.angle_error < 1e-8
+        q = state.q
+        assert q[tree.joint_names.index("torso_joint")] == torso  # frozen
+        # every chain drawn: its tip frame where beekin.fk puts that tip
+        for nodes, tip in zip(v._arms, tree.tips):
+            np.testing.assert_allclose(nodes.frames[-1].position, beekin.fk(tree, q, link=tip)[:3, 3], atol=1e-6)
+        hand = beekin.fk(tree, q, link="left_hand")
+        np.testing.assert_allclose(hand, new[0], atol=1e-7)
+        np.testing.assert_allclose(beekin.fk(tree, q, link="right_hand")[:3, 3], new[1], atol=1e-7)
+        camera = beekin.fk(tree, q, link="camera")
+        look = (new[2] - camera[:3, 3]) / np.linalg.norm(new[2] - camera[:3, 3])
+        assert np.linalg.norm(camera[:3, 0] - look) < 1e-7
+        assert abs(q[tree.joint_names.index("r_wrist")] - new[3]) < 1e-8
+        np.testing.assert_allclose(v._gizmos[1].position, new[1], atol=1e-6)  # the handle moved with its target
+        assert "| Pose left_hand |" in v._status.content and "every goal reached" in v._status.content
+        # a bad target: one line, nothing changed
+        before = v.state
+        for key, bad, words in ((1, (0.1, 0.2), "Position right_hand"), ("LookAt camera", (np.nan, 0, 0), "camera"),
+                                (0, (0.1, 0.2, 0.3), "Pose left_hand"), ("nope", new[1], "unknown goal"),
+                                (7, new[1], "out of range")):
+            with pytest.raises(InvalidInputError, match=words) as info:
+                v.set_goal_target(key, bad)
+            assert "\n" not in str(info.value)
+        after = v.state
+        np.testing.assert_array_equal(after.q, before.q)
+        np.testing.assert_array_equal(after.targets[1], before.targets[1])
+        np.testing.assert_array_equal(v._gizmos[1].position, before.targets[1])
+        with pytest.raises(InvalidInputError, match="set_goal_target"):
+            v.set_target(np.eye(4))
+
+
+def test_dragging_a_goal_gizmo_or_its_slider_solves_from_the_shown_q(two_arms):
+    from beekin.goals import Joint, Position
+
+    tree = two_arms
+    q0 = _q_of(tree, 3, 0.0)
+    hand = beekin.fk(tree, q0, link="left_hand")[:3, 3]
+    with Viewer(tree, goals=[Position("left_hand", hand), Joint("l_wrist", 0.5)], port=_free_port()) as v:
+        assert v.state.success
+        moved = hand + np.array([0.02, -0.01, 0.015])
+        v._gizmos[0].position = moved  # as a browser's drag sets it, then its callback
+        v._on_goal_drag(0, None)
+        state = v.state
+        assert state.success and np.linalg.norm(beekin.fk(tree, state.q, link="left_hand")[:3, 3] - moved) < 1e-6
+        np.testing.assert_allclose(state.targets[0], moved)
+        v._goal_sliders[1].value = -0.4  # the slider's callback solves
+        assert abs(v.state.q[tree.joint_names.index("l_wrist")] - v._goal_sliders[1].value) < 1e-6
+        assert v.state.targets[1] == pytest.approx(v._goal_sliders[1].value)
+
+
+def test_a_viewer_of_an_axis_goal_on_the_ur5_tool_frame():
+    from beekin.goals import Axis
+
+    ur5 = beekin.load_robot("ur5")
+    T = beekin.fk(ur5, [0.3, -1.0, 1.2, -0.5, 0.8, 0.2])
+    with Viewer("ur5", goals=[Axis(None, T[:3, 3], T[:3, 2])], port=_free_port()) as v:
+        T2 = beekin.fk(ur5, [0.5, -1.2, 1.0, -0.3, 0.6, 0.0])
+        state = v.set_goal_target("Axis tool", (T2[:3, 3], 2 * T2[:3, 2]))  # any length: a direction
+        found = beekin.fk(ur5, state.q)
+        np.testing.assert_allclose(v._arms[0].frames[-1].position, found[:3, 3], atol=1e-6)  # the drawn tool
+        assert state.success and state.goals[0].position_error < 1e-6 and state.goals[0].angle_error < 1e-6
+        assert np.linalg.norm(found[:3, 3] - T2[:3, 3]) < 1e-6 and found[:3, 2] @ T2[:3, 2] > 1 - 1e-9
+        gizmo_z = beekin.viewer.geometry.matrix_from_wxyz(v._gizmos[0].wxyz)[:, 2]
+        np.testing.assert_allclose(gizmo_z, T2[:3, 2], atol=1e-6)  # the gizmo's z axis is the direction
+        with pytest.raises(InvalidInputError, match="zero vector"):
+            v.set_goal_target(0, (T2[:3, 3], (0, 0, 0)))
+    with pytest.raises(InvalidInputError, match="does not apply"):
+        Viewer("ur5", goals=[Axis(None, T[:3, 3], T[:3, 2])], solver="mabc", port=_free_port())
+
+
+def test_every_goal_kind_gets_its_gizmo_and_a_rotation_drag_turns_a_direction():
+    from scipy.spatial.transform import Rotation
+
+    from beekin.goals import Bounds, Direction, LookAt, Orientation
+
+    ur5 = beekin.load_robot("ur5")
+    T = beekin.fk(ur5, [0.3, -1.0, 1.2, -0.5, 0.8, 0.2])
+    loose = np.array([0.01, 0.01, 0.01, 0.05, 0.05, 0.05])
+    goals = [Bounds(None, T, -loose, loose), Orientation(None, T[:3, :3]), Direction(None, T[:3, 2]),
+             LookAt(None, T[:3, 3] + 0.5 * T[:3, 0], axis="x")]
+    with Viewer("ur5", goals=goals, port=_free_port()) as v:
+        assert v.state.success
+        flags = {i: (g._impl.props.disable_axes, g._impl.props.disable_rotations) for i, g in v._gizmos.items()}
+        assert flags == {0: (False, False), 1: (True, False), 2: (True, False), 3: (False, True)}
+        tool = beekin.fk(ur5, v.state.q)[:3, 3]
+        np.testing.assert_allclose(v._gizmos[2].position, tool, atol=1e-6)  # a rotation gizmo sits at its link
+        np.testing.assert_allclose(v._lines[3].position, 0.5 * (tool + goals[3].point), atol=1e-6)  # link -> point
+        turn = beekin.viewer.geometry.wxyz(beekin.viewer.geometry.matrix_from_wxyz(v._gizmos[2].wxyz)
+                                           @ Rotation.from_rotvec([0.01, 0.0, 0.0]).as_matrix())
+        v._gizmos[2].wxyz = turn  # a small turn of the Direction goal's gizmo
+        v._on_goal_drag(2, None)
+        z = beekin.viewer.geometry.matrix_from_wxyz(turn)[:, 2]
+        np.testing.assert_allclose(v.state.targets[2], z, atol=1e-9)
+        assert v.state.goals[2].name == "Direction tool"  # solved again (its report may miss: the goals now disagree)
+
+
+def test_cli_view_goals_file_starts_and_bad_goals_are_one_line(tmp_path):
+    env = dict(os.environ, PYTHONPATH=str(ROOT / "src") + os.pathsep + os.environ.get("PYTHONPATH", ""))
+    p = beekin.fk("ur5", [0.3, -1.0, 1.2, -0.5, 0.8, 0.2])[:3, 3]
+    goals = tmp_path / "goals.toml"
+    goals.write_text(f'[[goal]]\ntype = "Position"\nname = "grip"\nposition = [{p[0]}, {p[1]}, {p[2]}]\n\n'
+                     '[[goal]]\ntype = "Joint"\njoint = "q6"\nvalue = 0.2\n')
+    proc = subprocess.Popen([sys.executable, "-m", "beekin", "view", "ur5", "--goals", str(goals), "--port",
+                             str(_free_port())], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env)
+    try:
+        line = ""
+        while not line.startswith("beekin view:"):
+            line = proc.stdout.readline()
+            assert line or proc.poll() is None, proc.stderr.read()
+        url = line.split()[line.split().index("at") + 1]
+        with urllib.request.urlopen(url, timeout=30) as page:
+            assert page.status == 200
+        proc.send_signal(signal.SIGINT)
+        assert proc.wait(timeout=20) == 130
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+    bad = tmp_path / "bad.toml"
+    bad.write_text('[[goal]]\ntype = "Joint"\njoint = "q9"\nvalue = 0.2\n')
+    for args, needle in ((["--goals", str(bad)], "unknown joint 'q9'"),
+                         (["--goals", str(goals), "--position-only"], "--position-only does not apply with --goals")):
+        out = subprocess.run([sys.executable, "-m", "beekin", "view", "ur5", *args], capture_output=True, text=True,
+                             env=env, timeout=300)
+        assert out.returncode == 2, out.stderr[-500:]
+        assert out.stderr.count("\n") == 1 and needle in out.stderr and "Traceback" not in out.stderr
