@@ -22,7 +22,7 @@ pytest.importorskip("viser")
 
 import beekin  # noqa: E402
 from beekin.exceptions import InvalidInputError  # noqa: E402
-from beekin.viewer import Viewer  # noqa: E402
+from beekin.viewer import GoalsViewer, Viewer  # noqa: E402
 from beekin.viewer.app import MAX_SWITCH_MARKS  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -402,7 +402,7 @@ def test_a_viewer_of_goals_on_a_two_arm_tree_solves_each_goal_and_draws_every_ch
     left, right, point, wrist = _tree_targets(tree, _q_of(tree, 1, torso))
     goals = [Pose("left_hand", left), Position("right_hand", right), LookAt("camera", point, axis="x"),
              Joint("r_wrist", wrist)]
-    with Viewer(tree, goals=goals, frozen={"torso_joint": torso}, port=_free_port(), tol=1e-8, rot_tol=1e-8) as v:
+    with GoalsViewer(tree, goals=goals, frozen={"torso_joint": torso}, port=_free_port(), tol=1e-8, rot_tol=1e-8) as v:
         assert type(v).__name__ == "GoalsViewer" and v.state.success
         assert set(v._gizmos) == {0, 1, 2} and set(v._goal_sliders) == {3}  # a gizmo per spatial goal, a slider
         new = _tree_targets(tree, _q_of(tree, 2, torso))
@@ -449,7 +449,7 @@ def test_dragging_a_goal_gizmo_or_its_slider_solves_from_the_shown_q(two_arms):
     tree = two_arms
     q0 = _q_of(tree, 3, 0.0)
     hand = beekin.fk(tree, q0, link="left_hand")[:3, 3]
-    with Viewer(tree, goals=[Position("left_hand", hand), Joint("l_wrist", 0.5)], port=_free_port()) as v:
+    with GoalsViewer(tree, goals=[Position("left_hand", hand), Joint("l_wrist", 0.5)], port=_free_port()) as v:
         assert v.state.success
         moved = hand + np.array([0.02, -0.01, 0.015])
         v._gizmos[0].position = moved  # as a browser's drag sets it, then its callback
@@ -467,7 +467,7 @@ def test_a_viewer_of_an_axis_goal_on_the_ur5_tool_frame():
 
     ur5 = beekin.load_robot("ur5")
     T = beekin.fk(ur5, [0.3, -1.0, 1.2, -0.5, 0.8, 0.2])
-    with Viewer("ur5", goals=[Axis(None, T[:3, 3], T[:3, 2])], port=_free_port()) as v:
+    with GoalsViewer("ur5", goals=[Axis(None, T[:3, 3], T[:3, 2])], port=_free_port()) as v:
         T2 = beekin.fk(ur5, [0.5, -1.2, 1.0, -0.3, 0.6, 0.0])
         state = v.set_goal_target("Axis tool", (T2[:3, 3], 2 * T2[:3, 2]))  # any length: a direction
         found = beekin.fk(ur5, state.q)
@@ -479,7 +479,7 @@ def test_a_viewer_of_an_axis_goal_on_the_ur5_tool_frame():
         with pytest.raises(InvalidInputError, match="zero vector"):
             v.set_goal_target(0, (T2[:3, 3], (0, 0, 0)))
     with pytest.raises(InvalidInputError, match="does not apply"):
-        Viewer("ur5", goals=[Axis(None, T[:3, 3], T[:3, 2])], solver="mabc", port=_free_port())
+        GoalsViewer("ur5", goals=[Axis(None, T[:3, 3], T[:3, 2])], solver="mabc", port=_free_port())
 
 
 def test_every_goal_kind_gets_its_gizmo_and_a_rotation_drag_turns_a_direction():
@@ -492,7 +492,7 @@ def test_every_goal_kind_gets_its_gizmo_and_a_rotation_drag_turns_a_direction():
     loose = np.array([0.01, 0.01, 0.01, 0.05, 0.05, 0.05])
     goals = [Bounds(None, T, -loose, loose), Orientation(None, T[:3, :3]), Direction(None, T[:3, 2]),
              LookAt(None, T[:3, 3] + 0.5 * T[:3, 0], axis="x")]
-    with Viewer("ur5", goals=goals, port=_free_port()) as v:
+    with GoalsViewer("ur5", goals=goals, port=_free_port()) as v:
         assert v.state.success
         flags = {i: (g._impl.props.disable_axes, g._impl.props.disable_rotations) for i, g in v._gizmos.items()}
         assert flags == {0: (False, False), 1: (True, False), 2: (True, False), 3: (False, True)}

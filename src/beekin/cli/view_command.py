@@ -69,7 +69,7 @@ def cmd_view(args: argparse.Namespace) -> int:
     import warnings
 
     from ..exceptions import InvalidInputError
-    from ..viewer import Viewer
+    from ..viewer import GoalsViewer, Viewer
 
     if not 0 <= args.port <= 65535:
         raise InvalidInputError(f"--port {args.port}: use 0 .. 65535 (0: any free port)")
@@ -82,7 +82,8 @@ def cmd_view(args: argparse.Namespace) -> int:
         robot = robot_from_args(args)
     with warnings.catch_warnings(record=True) as caught:  # the viewer's warnings, as one line each
         warnings.simplefilter("always", UserWarning)
-        viewer = Viewer(robot, host=args.host, port=args.port, seed=args.seed, **options)
+        viewer = (GoalsViewer if args.goals is not None else Viewer)(robot, host=args.host, port=args.port,
+                                                                     seed=args.seed, **options)
     for warning in caught:
         print(f"beekin view: warning: {plain(warning.message)}", file=sys.stderr, flush=True)
     listening = "" if viewer.url.endswith("//" + viewer.address) else f", listening on {viewer.address}"

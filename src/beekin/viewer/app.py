@@ -95,25 +95,17 @@ class Viewer:
             and its switches marked under the slider.
         urdf: optional URDF file whose meshes draw `robot` (its joint names must match).
         verbose: let viser print its own banner.
-        goals, frozen: an IK of goals instead of one target (beekin.goals; `robot` may then be a
-            RobotTree): one gizmo per goal, each dragged on its own, every goal solved together
-            (see beekin.viewer.goals_view.GoalsViewer for what it draws and its options; solver,
-            full_pose, path and scene do not apply there).
+        goals, frozen: refused here: an IK of goals (beekin.goals; a RobotTree too) is shown by
+            beekin.viewer.GoalsViewer, one gizmo per goal, every goal solved together.
     """
-
-    def __new__(cls, robot=None, *args, goals=None, frozen=None, **kwargs):
-        if cls is Viewer and (goals is not None or frozen is not None or isinstance(robot, RobotTree)):
-            from .goals_view import GoalsViewer  # the viewer of an IK of goals
-
-            return super().__new__(GoalsViewer)
-        return super().__new__(cls)
 
     def __init__(self, robot, *, host: str = "127.0.0.1", port: int = 8080, solver: str = "hybrid",
                  full_pose: bool = True, seed: int = 0, path=None, urdf=None, scene=None,
                  verbose: bool = False, goals=None, frozen=None):
         _viser()
-        if goals is not None or frozen is not None:
-            raise InvalidInputError(f"goals are shown by Viewer itself (a GoalsViewer), not by {type(self).__name__}")
+        if goals is not None or frozen is not None or isinstance(robot, RobotTree):
+            raise InvalidInputError("an IK of goals (or a robot of several tips) is shown by "
+                                    "beekin.viewer.GoalsViewer(model, goals=[...], frozen=...)")
         self.robot = load_robot(robot)
         self._scene = None if scene is None else (scene if isinstance(scene, Scene) else load_scene(scene))
         self._avoid = self._scene is not None  # solves keep clear of the scene while the robot has shapes for it
