@@ -93,6 +93,8 @@ class GoalSearch:
         if not free.any():
             raise InvalidInputError("every joint is frozen: nothing left to search")
         self.free = free
+        self.free_index = np.flatnonzero(free)
+        self.all_free = bool(free.all())
         self.values = values
         self.frozen = {name: float(values[joint_index[name]]) for name in (frozen or {})}
         variable = np.cumsum(free) - 1
@@ -210,17 +212,20 @@ class GoalSearch:
         return out
 
     def start(self, x0, name: str = "x0") -> np.ndarray:
-        """The free joints' part (k,) of x0 (n,), or length 0 for none."""
+        """The free joints' part (k,) of x0 (n,), or length 0 for none (read, never written)."""
         if x0 is None:
-            return np.empty(0)
+            return _NO_START
         q = _validate.as_joint_vector(self.model, x0, name)
-        return np.ascontiguousarray(q[self.free])
+        return q if self.all_free else np.ascontiguousarray(q[self.free_index])
 
     def full(self, x: np.ndarray) -> np.ndarray:
-        """The model's q (n,) or (m, n) of search vectors x (k,) or (m, k): the frozen joints at their values."""
+        """The model's q (n,) or (m, n) of search vectors x (k,) or (m, k) (x itself when no joint is
+        frozen): the frozen joints at their values."""
+        if self.all_free:
+            return x
         out = np.empty(x.shape[:-1] + (self.model.dof,))
         out[...] = self.values
-        out[..., self.free] = x
+        out[..., self.free_index] = x
         return out
 
     # ------------------------------------------------------------------ calls
@@ -260,11 +265,13 @@ class GoalSearch:
             status = Status.TIME_LIMIT if ended == kernels.ENDED_TIME else Status.MAX_ITERATIONS
             message = ("not every goal was reached within the tolerances: "
                        + ", ".join(r.name for r in reports if not r.success))
-        return IKResult(q=q, fun=position + (0.0 if angle is None else angle), position_error=position,
-                        orientation_error=angle, success=success, status=status, message=message,
-                        nfev=evaluations, nit=cycles, time_s=elapsed, solver="goals", params=self.params,
-                        history=_NO_HISTORY, robot=self.model.name, tol=self.tol, rot_tol=self.rot_tol,
-                        joint_names=self.joint_names, goals=reports)
+        return IKResult._from_fields({  # every field, in IKResult's order
+            "q": q, "fun": position + (0.0 if angle is None else angle), "position_error": position,
+            "orientation_error": angle, "success": success, "status": status, "message": message,
+            "nfev": evaluations, "nit": cycles, "time_s": elapsed, "solver": "goals", "params": dict(self.params),
+            "history": _NO_HISTORY, "robot": self.model.name, "tol": self.tol, "rot_tol": self.rot_tol,
+            "min_clearance": None, "collision_free": None, "closest_pair": None, "joint_names": self.joint_names,
+            "goals": reports})
 
     def solve_batch(self, targets, x0=None, seed=None, workers=None, seed_offset: int = 0) -> BatchResult:
         datas = self.stacked_data(targets)
@@ -334,6 +341,7 @@ class GoalSearch:
 
 _NO_HISTORY = np.empty(0)
 _NO_HISTORY.setflags(write=False)
+_NO_START = np.empty(0)  # (writable: numba would compile a second kernel for a read-only array)
 
 
 def model_joint_types(model) -> np.ndarray:
