@@ -537,7 +537,8 @@ def verdicts(rows: list[dict]) -> list[str]:
                 b = r["ref"]
                 share = b["median_ms"] / r["median_ms"]
                 mean_share = b["mean_ms"] / r["mean_ms"]
-                met = b["solved"] == 100.0 and share <= limit
+                # faster than exact: strictly below it (a tie, 1.00x, is not faster)
+                met = b["solved"] == 100.0 and (share < limit if task == "toleranced" else share <= limit)
                 what = "faster than exact" if task == "toleranced" else f"<= {limit}x {peer}'s median"
                 out.append(f"- {task}, {r['robot']}: beekin {b['solved']:.0f}% solved ({peer}: {r['solved']:.0f}%), "
                            f"{share:.2f}x {peer}'s median time, {mean_share:.2f}x its mean (goal: 100%, {what}): "
