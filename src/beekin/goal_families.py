@@ -21,7 +21,6 @@ from .kinematics.decompose import turn_joints
 from .kinematics.fk import fk_batch
 from .multi import Solutions, solution_table
 from .result import results_of_shared_rows
-from .orientation import rotation_z_onto
 from .robot.model import Robot
 from .solvers.redundant import Sweep
 
@@ -32,13 +31,29 @@ def axis_sweep_applies(search) -> bool:
             and search.model.dof == 6 and bool(search.free.all()) and search.links == (None,))
 
 
+def _frame_with_z(z: np.ndarray) -> np.ndarray:
+    """A rotation (3, 3) whose third column is the unit vector z (3,) (any such: the sweep turns
+    about z anyway), from cross products with the world axis least aligned with z."""
+    zx, zy, zz = z.tolist()
+    if abs(zx) <= abs(zy) and abs(zx) <= abs(zz):  # x = helper x z, helper the least aligned world axis
+        x = (0.0, -zz, zy)
+    elif abs(zy) <= abs(zz):
+        x = (zz, 0.0, -zx)
+    else:
+        x = (-zy, zx, 0.0)
+    norm = math.sqrt(x[0] ** 2 + x[1] ** 2 + x[2] ** 2)
+    xx, xy, xz = x[0] / norm, x[1] / norm, x[2] / norm
+    y = (zy * xz - zz * xy, zz * xx - zx * xz, zx * xy - zy * xx)  # z x x
+    return np.array(((xx, y[0], zx), (xy, y[1], zy), (xz, y[2], zz)))
+
+
 def swept_poses(data: np.ndarray, samples: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """(angles (s,) [rad], positions (s, 3) [m], rotations (s, 3, 3)): the tool poses an Axis goal's
     data row (24,) allows, the rotation about its axis at s angles over a full turn; rotation k maps
     the goal's tool axis onto its direction: R_k = C RotZ(angle_k) B^T, B e_z = axis, C e_z = direction."""
     axis, direction = data[12:15], data[15:18]
-    b = rotation_z_onto(axis)
-    c = rotation_z_onto(direction)
+    b = _frame_with_z(axis)
+    c = _frame_with_z(direction)
     angles = np.arange(samples) * (2.0 * math.pi / samples)
     cos, sin = np.cos(angles), np.sin(angles)
     turn = np.zeros((samples, 3, 3))
@@ -66,12 +81,10 @@ def _distance(model, a: np.ndarray, b: np.ndarray) -> float:
 def families(rows: np.ndarray, qs: np.ndarray, samples: int, model, jump: float) -> np.ndarray:
     """(K,) the family of each solution: rows (K,) their sample index (ascending), qs (K, n). The
     solutions of each sample are matched one to one with those of the sample before (the first
-    sample's with the last's, closing the turn) at the least total joint distance (scipy's
-    linear_sum_assignment; modulo a turn where a joint wraps), each pair joining one family; where
-    the two samples have different counts (a family leaving the joint limits), only pairs within
-    `jump` [rad or m] on every joint."""
-    from scipy.optimize import linear_sum_assignment
-
+    sample's with the last's, closing the turn) at the least total joint distance (modulo a turn
+    where a joint wraps): each solution's nearest where those are one to one, else scipy's
+    linear_sum_assignment; each pair joins one family, except, where the two samples have different
+    counts (a family leaving the joint limits), a pair farther apart than `jump` [rad or m]."""
     bounds = np.searchsorted(rows, np.arange(samples + 1))
     counts = np.diff(bounds)
     width = int(counts.max()) if len(rows) else 0
@@ -83,7 +96,26 @@ def families(rows: np.ndarray, qs: np.ndarray, samples: int, model, jump: float)
     d = np.where(wrap, (d + np.pi) % (2 * np.pi) - np.pi, d)
     with np.errstate(invalid="ignore"):
         distance = np.abs(d).max(axis=-1)  # (samples, width, width), NaN where a slot is empty
-    parent = list(range(len(rows)))
+    label = np.empty(len(rows), dtype=np.int64)
+    label[bounds[0]:bounds[1]] = np.arange(counts[0])
+    fresh = int(counts[0])
+    merges = []  # label pairs the last sample's matches with the first close
+    for s in range(samples):
+        previous = (s - 1) % samples
+        here, before = counts[s], counts[previous]
+        pairs = _matched(distance[s, :here, :before], np.inf if here == before else jump) \
+            if here and before and (s > 0 or samples >= 3) else ([], [])
+        if s == 0:
+            merges = [(label[bounds[0] + i], bounds[previous] + k) for i, k in zip(*pairs)]
+            continue
+        block = label[bounds[s]:bounds[s + 1]]
+        block[:] = -1
+        i, k = pairs
+        block[np.asarray(i, dtype=np.int64)] = label[bounds[previous] + np.asarray(k, dtype=np.int64)]
+        new = np.flatnonzero(block < 0)
+        block[new] = fresh + np.arange(len(new))
+        fresh += len(new)
+    parent = list(range(fresh))
 
     def root(i):
         while parent[i] != i:
@@ -91,17 +123,24 @@ def families(rows: np.ndarray, qs: np.ndarray, samples: int, model, jump: float)
             i = parent[i]
         return i
 
-    for s in range(0 if samples >= 3 else 1, samples):
-        previous = (s - 1) % samples
-        here, before = counts[s], counts[previous]
-        if not here or not before:
-            continue
-        block = distance[s, :here, :before]
-        bound = np.inf if here == before else jump  # as many solutions: one to one, however far
-        for i, k in zip(*linear_sum_assignment(block)):
-            if block[i, k] <= bound:
-                parent[root(bounds[s] + i)] = root(bounds[previous] + k)
-    return np.unique([root(i) for i in range(len(rows))], return_inverse=True)[1]
+    for first, last_entry in merges:  # the turn closed: the last sample's families meet the first's
+        parent[root(int(first))] = root(int(label[last_entry]))
+    roots = np.array([root(i) for i in range(fresh)], dtype=np.int64)
+    return np.unique(roots[label], return_inverse=True)[1]
+
+
+def _matched(block: np.ndarray, bound: float) -> tuple:
+    """(rows, columns) of a one-to-one matching of block (p, r) of distances at the least total: each
+    row's nearest column where those differ, else linear_sum_assignment; pairs beyond bound dropped."""
+    nearest = block.argmin(axis=1)
+    if len(np.unique(nearest)) == len(nearest):
+        i, k = np.arange(len(nearest)), nearest
+    else:
+        from scipy.optimize import linear_sum_assignment
+
+        i, k = linear_sum_assignment(block)
+    keep = block[i, k] <= bound
+    return i[keep], k[keep]
 
 
 def solve_all_goals(search, closed_form_ik, targets, *, samples: int = 64, max_solutions=None,
@@ -155,7 +194,9 @@ def _axis_errors(robot: Robot, qs: np.ndarray, data: np.ndarray) -> tuple[np.nda
     poses = fk_batch(robot, qs)
     position = np.linalg.norm(poses[:, :3, 3] - data[0:3], axis=1)
     axis = poses[:, :3, :3] @ data[12:15]
-    angle = np.arctan2(np.linalg.norm(np.cross(axis, data[15:18]), axis=1), axis @ data[15:18])
+    cosine = axis @ data[15:18]
+    sine = np.sqrt(np.maximum((axis * axis).sum(axis=1) - cosine * cosine, 0.0))  # |a x d| of unit a, d
+    angle = np.arctan2(sine, cosine)
     return position, angle
 
 
