@@ -228,6 +228,19 @@ def test_a_joint_goal_beside_a_position_goal_and_a_frozen_joint_that_never_moves
     assert np.linalg.norm(_pose(ur5, result.q)[:3, 3] - T[:3, 3]) < 1e-8
 
 
+def test_conflicting_goals_meet_where_their_weights_say_and_are_not_called_a_success(ur5):
+    T = _pose(ur5, _random_q(ur5, 10))
+    a = T[:3, 3]
+    b = a + np.array([0.06, -0.03, 0.04])
+    ik = beekin.IK(ur5, goals=[Position(None, a, name="a"), Position(None, b, weight=3.0, name="b")], cycles=5)
+    result = ik.solve(seed=0)
+    assert not result.success and "a" in result.message and not any(g.success for g in result.goals)
+    reached = _pose(ur5, result.q)[:3, 3]  # the weighted least squares: (1 a + 3 b) / 4
+    assert np.linalg.norm(reached - (a + 3 * b) / 4) < 1e-6
+    np.testing.assert_allclose([g.position_error for g in result.goals],
+                               [np.linalg.norm(reached - a), np.linalg.norm(reached - b)], rtol=1e-9)
+
+
 # ------------------------------------------------------------------ the tree: two hands and a gaze
 def test_two_hands_and_a_gaze_on_one_torso(tree, two_arms):
     q = _random_q(tree, 8)
