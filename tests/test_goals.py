@@ -241,6 +241,12 @@ def test_conflicting_goals_meet_where_their_weights_say_and_are_not_called_a_suc
                                [np.linalg.norm(reached - a), np.linalg.norm(reached - b)], rtol=1e-9)
 
 
+def test_a_time_limit_ends_an_unreachable_goal_set_with_its_status(ur5):
+    far = Position(None, (5.0, 0.0, 0.0))  # beyond the arm's reach
+    result = beekin.IK(ur5, goals=[far], cycles=10 ** 6, time_limit=0.005).solve(seed=0)
+    assert not result.success and result.status.label == "time_limit"
+
+
 # ------------------------------------------------------------------ the tree: two hands and a gaze
 def test_two_hands_and_a_gaze_on_one_torso(tree, two_arms):
     q = _random_q(tree, 8)
