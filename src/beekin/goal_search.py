@@ -273,7 +273,8 @@ class GoalSearch:
             "min_clearance": None, "collision_free": None, "closest_pair": None, "joint_names": self.joint_names,
             "goals": reports})
 
-    def solve_batch(self, targets, x0=None, seed=None, workers=None, seed_offset: int = 0) -> BatchResult:
+    def solve_batch(self, targets, x0=None, seed=None, workers=None, seed_offset: int = 0, **unknown) -> BatchResult:
+        _refuse(unknown, "solve_batch", "x0, seed, workers, seed_offset")
         datas = self.stacked_data(targets)
         m = len(datas)
         start = self.start(x0)
@@ -302,7 +303,8 @@ class GoalSearch:
                            nfev=evaluations, time_s=np.full(m, elapsed / m), total_time_s=elapsed, solver="goals",
                            robot=self.model.name, goal_errors=errors, goal_names=self.names)
 
-    def solve_path(self, targets, q0=None, seed=None, max_step=None) -> PathResult:
+    def solve_path(self, targets, q0=None, seed=None, max_step=None, **unknown) -> PathResult:
+        _refuse(unknown, "solve_path", "q0, seed, max_step")
         datas = self.stacked_data(targets)
         m = len(datas)
         start = self.start(q0, "q0")
@@ -342,6 +344,11 @@ class GoalSearch:
 _NO_HISTORY = np.empty(0)
 _NO_HISTORY.setflags(write=False)
 _NO_START = np.empty(0)  # (writable: numba would compile a second kernel for a read-only array)
+
+
+def _refuse(unknown: dict, call: str, known: str) -> None:
+    if unknown:
+        raise InvalidInputError(f"{call} with goals takes {known}; not {', '.join(sorted(unknown))}")
 
 
 def model_joint_types(model) -> np.ndarray:
