@@ -144,7 +144,7 @@ class IK:
         self._solver = None
 
     def _no_goals(self, what: str) -> None:
-        if self._goals is not None:
+        if self._goals is not None:  # (an IK of goals holds no single-target template)
             raise InvalidInputError(f"{what} takes one target; this IK has goals: use solve, solve_batch or "
                                     "solve_path with targets=")
 
@@ -171,6 +171,7 @@ class IK:
     # ---------------------------------------------------------------------------- the templates
     def _template(self, full: bool):
         """(template IKProblem, the solver's prepared form) for position-only or full-pose targets."""
+        self._no_goals("an IKProblem")
         entry = self._templates[full]
         if entry is None:
             with self._lock:
@@ -263,7 +264,12 @@ class IK:
         own entry; collision_free_only; free_joint, samples: a 7-joint arm's self-motion sampled
         (see beekin.solve_all for each in full)."""
         if self._goals is not None:
+            if target is not None or orientation is not None or pose is not None or rpy is not None \
+                    or rotvec is not None:
+                raise InvalidInputError("this IK has goals: give their targets as targets=[...], not a target")
             return self._solve_all_goals(targets, max_solutions, distinct_tol, samples, seed)
+        if targets is not None:
+            raise InvalidInputError("targets= aims an IK's goals; this IK has none (give the target itself)")
         position, rotation = target_forms.one_target(target, orientation, pose=pose, rpy=rpy, rotvec=rotvec,
                                                 quat_order=quat_order)
         return solutions(self, position, rotation, x0, seed, max_solutions, distinct_tol, attempts, patience, starts,
