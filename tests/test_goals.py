@@ -271,6 +271,33 @@ def test_two_hands_and_a_gaze_on_one_torso(tree, two_arms):
         assert _angle(cam[:3, 0], point - cam[:3, 3]) < 1e-8
 
 
+def test_pr2_two_grippers_and_a_gaze_over_a_prismatic_torso():
+    """A real robot file: example-robot-data's PR2, whose torso (shared by both arms and the head)
+    is prismatic and whose forearm and wrist rolls are continuous."""
+    from conftest import example_robots_dir
+
+    tips = ["l_gripper_tool_frame", "r_gripper_tool_frame", "head_tilt_link"]
+    pr2 = beekin.load_robot(str(example_robots_dir() / "pr2_description/urdf/pr2.urdf"), base="base_link", tips=tips)
+    assert pr2.joint_types[pr2.joint_names.index("torso_lift_joint")] == 1 and pr2.continuous.any()
+    rng = np.random.default_rng(4)
+    ik = None
+    for i in range(3):
+        q = rng.uniform(pr2.lower, pr2.upper)
+        left, right, head = (beekin.fk(pr2, q, link=tip) for tip in tips)
+        point = head[:3, 3] + head[:3, 0]
+        if ik is None:
+            ik = beekin.IK(pr2, goals=[Pose(tips[0], left), Pose(tips[1], right), LookAt(tips[2], point, axis="x")],
+                           tol=TOL, rot_tol=TOL)
+        result = ik.solve(targets=[left, right, point], seed=i)
+        assert result.success, result.message
+        found = [fk_reference(chain, result.q[joints]) for chain, joints in zip(pr2.chains, pr2.chain_joints)]
+        for T, want in zip(found, (left, right)):  # the numpy FK of each single chain
+            assert np.linalg.norm(T[:3, 3] - want[:3, 3]) < 1e-8
+            assert Rotation.from_matrix(T[:3, :3].T @ want[:3, :3]).magnitude() < 1e-8
+        head = found[2]
+        assert _angle(head[:3, 0], point - head[:3, 3]) < 1e-8
+
+
 def test_a_batch_and_a_path_of_goals_each_row_checked_by_fk(ur5):
     qs = [_random_q(ur5, 20 + i) for i in range(4)]
     poses = np.array([_pose(ur5, q) for q in qs])
