@@ -35,7 +35,7 @@ import numba as nb
 import numpy as np
 
 from .clock import now
-from .fk import joint_motion
+from .fk import affine_product, joint_motion
 from .limits import clip_into_range, wrap_angle
 from .rotation import rotation_log_into
 from .sampling import new_state, other_index, random_index, symmetric, uniform
@@ -57,18 +57,6 @@ def _row(a, i):
 
 
 @nb.njit(cache=True, nogil=True, inline="always")
-def _product(a, b):
-    a00, a01, a02, a03, a10, a11, a12, a13, a20, a21, a22, a23 = a
-    b00, b01, b02, b03, b10, b11, b12, b13, b20, b21, b22, b23 = b
-    return (a00 * b00 + a01 * b10 + a02 * b20, a00 * b01 + a01 * b11 + a02 * b21,
-            a00 * b02 + a01 * b12 + a02 * b22, a00 * b03 + a01 * b13 + a02 * b23 + a03,
-            a10 * b00 + a11 * b10 + a12 * b20, a10 * b01 + a11 * b11 + a12 * b21,
-            a10 * b02 + a11 * b12 + a12 * b22, a10 * b03 + a11 * b13 + a12 * b23 + a13,
-            a20 * b00 + a21 * b10 + a22 * b20, a20 * b01 + a21 * b11 + a22 * b21,
-            a20 * b02 + a21 * b12 + a22 * b22, a20 * b03 + a21 * b13 + a22 * b23 + a23)
-
-
-@nb.njit(cache=True, nogil=True, inline="always")
 def _value(x, index, multiplier, offset, i):
     k = index[i]
     return offset[i] if k < 0 else multiplier[i] * x[k] + offset[i]
@@ -81,8 +69,8 @@ def tip_frames(pre, start, tip, joint_types, index, multiplier, offset, x, frame
     for t in range(start.shape[0] - 1):
         f = (1.0, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0)
         for i in range(start[t], start[t + 1]):
-            f = joint_motion(_product(f, _row(pre, i)), joint_types[i], _value(x, index, multiplier, offset, i))
-        f = _product(f, _row(tip, t))
+            f = joint_motion(affine_product(f, _row(pre, i)), joint_types[i], _value(x, index, multiplier, offset, i))
+        f = affine_product(f, _row(tip, t))
         for c in range(12):
             frames[t, c] = f[c]
 
@@ -96,7 +84,7 @@ def tip_frames_and_jacobians(pre, start, tip, joint_types, index, multiplier, of
     for t in range(start.shape[0] - 1):
         f = (1.0, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0)
         for i in range(start[t], start[t + 1]):
-            f = _product(f, _row(pre, i))
+            f = affine_product(f, _row(pre, i))
             axes[i, 0] = f[2]
             axes[i, 1] = f[6]
             axes[i, 2] = f[10]
@@ -104,7 +92,7 @@ def tip_frames_and_jacobians(pre, start, tip, joint_types, index, multiplier, of
             axes[i, 4] = f[7]
             axes[i, 5] = f[11]
             f = joint_motion(f, joint_types[i], _value(x, index, multiplier, offset, i))
-        f = _product(f, _row(tip, t))
+        f = affine_product(f, _row(tip, t))
         for c in range(12):
             frames[t, c] = f[c]
         px, py, pz = f[3], f[7], f[11]

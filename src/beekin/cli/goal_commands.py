@@ -51,10 +51,10 @@ def refuse_other_options(args: argparse.Namespace, options) -> None:
             raise InvalidInputError(f"{flag} does not apply with --goals (a goal names its link and its target)")
 
 
-def _load(args: argparse.Namespace):
-    """(the robot, the goals file, the IK of its goals) of a command's arguments."""
+def goals_robot(args: argparse.Namespace):
+    """(the robot, the goals file read) of a command's ROBOT and --goals FILE: the robot loaded with
+    the file's tips and base where it names them (an error in those names the file's keys)."""
     from ..goals_file import read_goals_file
-    from ..ik import IK
     from ..robot.library import load_robot
 
     spec = read_goals_file(args.goals)
@@ -67,6 +67,14 @@ def _load(args: argparse.Namespace):
             raise
         keys = " and ".join(repr(k) for k in ("tips", "base") if tree.get(k) is not None)
         raise type(exc)(f"{args.goals}: key {keys}: {exc}") from None
+    return robot, spec
+
+
+def _load(args: argparse.Namespace):
+    """(the robot, the goals file, the IK of its goals) of a command's arguments."""
+    from ..ik import IK
+
+    robot, spec = goals_robot(args)
     params = solver_params(args)
     try:
         ik = IK(robot, goals=spec.goals, frozen=spec.frozen, tol=args.tol, rot_tol=args.rot_tol,
@@ -80,11 +88,12 @@ def _load(args: argparse.Namespace):
 
 def _error_text(report, robot) -> tuple[str, str]:
     """A goal's two errors as text with their units ('-' where the goal has no such part)."""
+    from ..goal_search import model_joint_types
+
     unit = "m"
     if report.kind == "Joint":
         index = list(robot.joint_names).index(report.link)
-        types = robot.joint_types if hasattr(robot, "joint_types") else robot.dof_types
-        unit = "m" if int(types[index]) == 1 else "rad"
+        unit = "m" if int(model_joint_types(robot)[index]) == 1 else "rad"
     outside = " outside" if report.kind == "Bounds" else ""
     position = "-" if report.position_error is None else f"{report.position_error:.3e} {unit}{outside}"
     angle = "-" if report.angle_error is None else f"{report.angle_error:.3e} rad{outside}"

@@ -36,27 +36,16 @@ def add_parsers(sub) -> None:
 def _goals_viewer_arguments(args: argparse.Namespace) -> dict:
     """Viewer's robot, goals and frozen joints of `beekin view --goals FILE`, each error one line
     naming the file."""
-    from ..exceptions import BeekinError, InvalidInputError
-    from ..goals_file import read_goals_file
+    from ..exceptions import InvalidInputError
     from ..ik import IK
-    from ..robot.library import load_robot
-    from .arguments import xacro_args
+    from .goal_commands import goals_robot
 
     for given, flag in ((args.solver != "hybrid", f"--solver {args.solver}"), (args.position_only, "--position-only"),
                         (args.path is not None, "--path"), (args.scene is not None, "--scene")):
         if given:
             raise InvalidInputError(f"{flag} does not apply with --goals (each goal says what it asks; the hybrid "
                                     "solves them)")
-    spec = read_goals_file(args.goals)
-    tree = spec.robot or {}
-    try:
-        robot = load_robot(args.robot, xacro_args=xacro_args(args), package_dirs=getattr(args, "package_dir", None),
-                           tips=tree.get("tips"), base=tree.get("base"))
-    except BeekinError as exc:
-        if not tree:
-            raise
-        keys = " and ".join(repr(k) for k in ("tips", "base") if tree.get(k) is not None)
-        raise type(exc)(f"{args.goals}: key {keys}: {exc}") from None
+    robot, spec = goals_robot(args)
     try:
         IK(robot, goals=spec.goals, frozen=spec.frozen)  # the goals checked against the robot, named by the file
     except InvalidInputError as exc:
