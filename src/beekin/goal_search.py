@@ -18,7 +18,7 @@ from .batch import BatchResult
 from .exceptions import InvalidInputError, InvalidParameterError
 from .goals import Goal, GoalReport, Joint
 from .kinematics.tips import frames_of, pack_tips
-from .path import PathResult
+from .path import PathResult, joint_steps
 from .result import IKResult, Status
 from .robot.model import Robot
 from .robot.library import link_chain
@@ -319,8 +319,9 @@ class GoalSearch:
                            success, evaluations)
         elapsed = time.perf_counter() - t0
         q = self.full(x)
-        before = np.vstack([self.full(start)[None] if len(start) else q[:1], q[:-1]])
-        steps = np.abs(q - before).max(axis=1)
+        steps = joint_steps(self.model, q)  # (continuous joints' changes wrapped, as solve_path's)
+        if len(start):
+            steps[0] = joint_steps(self.model, np.vstack([self.full(start), q[0]]))[1]
         if bound is not None:
             success = success & (steps <= bound)
         failed = np.flatnonzero(~success)
