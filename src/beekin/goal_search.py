@@ -15,7 +15,7 @@ from . import _seeding, _validate
 from ._kernels import goals as kernels
 from ._kernels.threads import set_threads
 from .batch import BatchResult
-from .exceptions import InvalidInputError, InvalidParameterError
+from .exceptions import BeekinError, InvalidInputError, InvalidParameterError
 from .goals import Goal, GoalReport, Joint
 from .kinematics.tips import frames_of, pack_tips
 from .path import PathResult, joint_steps
@@ -146,7 +146,7 @@ class GoalSearch:
             return model
         try:
             return link_chain(model, goal.link)
-        except Exception as exc:  # the loader's one-line message, prefixed with the goal
+        except BeekinError as exc:  # the loader's one-line message, prefixed with the goal
             raise InvalidInputError(f"{goal.name}: {exc}") from None
 
     # ------------------------------------------------------------------ targets

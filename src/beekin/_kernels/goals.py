@@ -516,9 +516,11 @@ def _redraw_unmet(tree, goals, limits, settings, x, work, state):
 
 @nb.njit(cache=True, nogil=True)
 def search(tree, goals, limits, settings, x0, seed, x_out):
-    """The hybrid search on one goal set: LM from x0 (length 0: the middle of the limits), then a
-    bee colony (settings[4] sources, at most settings[5] cycles, a source left after settings[6]
-    trials without improvement), each cycle's best unpolished source descended by LM; settings[7]
+    """The hybrid search on one goal set: LM from x0 (length 0: near the middle of the limits, drawn
+    from the seed's stream), then a bee colony (settings[4] sources, at most settings[5] cycles, a
+    source left after settings[6] trials without improvement), every other cycle its best
+    unpolished source descended by LM, between them the best answer with its unmet goals' joints
+    drawn anew (_redraw_unmet); settings[7]
     a time limit [s] (0: none). x_out (k,) the best answer. Returns (ended code, cost, evaluations,
     cycles)."""
     lower, upper, continuous = limits
