@@ -273,16 +273,22 @@ def _reading(path: Path, kind: str):
         raise InvalidInputError(f"{path}: cannot read as {kind}: {lines[0][:300]}") from None
 
 
-def read_targets(path) -> TargetTable:
-    """Read a target table from `path` (.csv or .parquet)."""
-    path = Path(path)
+def _whole_frame(path: Path):
+    """The whole table at `path` (.csv or .parquet) as a pandas DataFrame, read under the one set of
+    checks (the format, the extras it needs, the file itself; read errors one line)."""
     kind = _file_format(path)
     require("pandas", "reading target tables")
     if kind == "parquet":
         require("pyarrow", "reading Parquet files")
     check_input_file(path, InvalidInputError)
     with _reading(path, kind):
-        frame = _read_csv(path) if kind == "csv" else _read_parquet(path)
+        return _read_csv(path) if kind == "csv" else _read_parquet(path)
+
+
+def read_targets(path) -> TargetTable:
+    """Read a target table from `path` (.csv or .parquet)."""
+    path = Path(path)
+    frame = _whole_frame(path)
     table = _table_from_frame(path, frame, 0)
     if len(table.rows) == 0:
         raise InvalidInputError(f"{path}: no valid rows; first problem: {table.skipped[0]}")
@@ -713,13 +719,7 @@ def read_goal_targets(path, goals) -> GoalTargetTable:
     and skipped; a column that names an unknown goal or field, a group given in part, or no goal
     column at all is an error. The table is read whole."""
     path = Path(path)
-    kind = _file_format(path)
-    require("pandas", "reading target tables")
-    if kind == "parquet":
-        require("pyarrow", "reading Parquet files")
-    check_input_file(path, InvalidInputError)
-    with _reading(path, kind):
-        frame = _read_csv(path) if kind == "csv" else _read_parquet(path)
+    frame = _whole_frame(path)
     frame.columns = _check_names(path, frame.columns)
     if len(frame) == 0:
         raise InvalidInputError(f"{path}: no data rows")
