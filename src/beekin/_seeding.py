@@ -65,6 +65,16 @@ def seed_words(seed) -> np.ndarray:
     return words
 
 
+def entry_seed(seed, no_words: np.ndarray) -> tuple[np.ndarray, int]:
+    """(words, seed) as the compiled entries take a seed to derive target 0's kernel seed from
+    (_kernels/entry.hybrid_checked with derive True): an int seed below 2**32 as itself with
+    `no_words` (the read-only empty uint32 array the entry was compiled for), any other seed by
+    its words (seed_words) and 0; the same kernel seed either way."""
+    if isinstance(seed, (int, np.integer)) and not isinstance(seed, bool) and 0 <= seed < 4294967296:
+        return no_words, int(seed)
+    return seed_words(seed), 0
+
+
 _WORDS: dict = {}  # int seed -> its words (read-only arrays), the first 4096 distinct seeds
 
 

@@ -21,7 +21,6 @@ from .exceptions import InvalidInputError
 
 EXACT = 1e-12  # max |R R^T - I| of a rotation the rule passes unchanged (_validate._matrices)
 _LAST_ROW = [0.0, 0.0, 0.0, 1.0]
-_NONE = np.empty((0, 0))  # no rotation (target_exact)
 
 
 def _is_rotation_object(value) -> bool:
@@ -53,8 +52,10 @@ def _checked(position: np.ndarray, rotation: np.ndarray | None, what: str) -> tu
     (_validate: projected within its tolerance, or the error)."""
     if position.shape == (3,):
         position = np.ascontiguousarray(position)
-        if rotation is None:
-            if target_exact(position, _NONE, _validate.MAX_POSITION, EXACT):
+        if rotation is None:  # (three comparisons in Python: below a compiled call's dispatch)
+            x, y, z = position.tolist()
+            bound = _validate.MAX_POSITION
+            if -bound <= x <= bound and -bound <= y <= bound and -bound <= z <= bound:  # (NaN fails)
                 return position, None
         elif rotation.shape == (3, 3):
             rotation = np.ascontiguousarray(rotation)

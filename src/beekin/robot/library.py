@@ -45,6 +45,8 @@ def load_robot(name: "str | Robot | os.PathLike", *, xacro_args: Mapping[str, ob
     beekin.robot.tree.RobotTree: one chain per tip from ``base=`` (or ``base_link=``; default the
     file's root), their shared joints one entry of q.
     """
+    if type(name) is Robot and base is None and tips is None:
+        return name  # (the common call, before the function-level import below: ~2 us)
     from .tree import RobotTree
 
     if base is not None:

@@ -272,18 +272,9 @@ class Solver:
         (fun, pos_err [m], rot_err [rad] or None and elapsed [s] Python floats, nfev and nit Python
         ints, history a (k,) float64 array), so nothing is converted."""
         fields = base.copy()
-        fields["q"] = settled
-        fields["fun"] = fun
-        fields["position_error"] = pos_err
-        fields["orientation_error"] = rot_err
-        fields["success"] = True
-        fields["status"] = _CONVERGED
-        fields["message"] = _REACHED
-        fields["nfev"] = nfev
-        fields["nit"] = nit
-        fields["time_s"] = elapsed
-        fields["params"] = dict(self._params_dict)
-        fields["history"] = history
+        fields.update(q=settled, fun=fun, position_error=pos_err, orientation_error=rot_err, success=True,
+                      status=_CONVERGED, message=_REACHED, nfev=nfev, nit=nit, time_s=elapsed,
+                      params=dict(self._params_dict), history=history)  # (one call: ~0.2 us below 13 stores)
         return IKResult._from_fields(fields)
 
     def _filled(self, fields, settled, fun, pos_err, rot_err, success, status, message, nfev, nit, history,

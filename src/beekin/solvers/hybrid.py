@@ -19,7 +19,7 @@ from .._kernels.entry import hybrid_checked, hybrid_checked_clear
 from .._kernels.hybrid import HybridConfig, hybrid
 from .._kernels.multistart import descend_all, spread_branches
 from .._kernels.record import ENDED_BUDGET, ENDED_TIME
-from .._seeding import seed_words
+from .._seeding import entry_seed
 from .base import Solver, register
 from .branches import spread, spreads
 from .parameters import SolverParams, limit_of, param
@@ -144,20 +144,20 @@ class Hybrid(Solver):
         # One compiled call: the kernel seed derived from the seed's words, the search, the
         # settling and the FK re-check (and with collision checks the answer's clearance).
         problem, kernel_problem, full, tol, rot_tol, dof, identity, base, settings = prepared
-        words = seed_words(seed)
+        words, seed = entry_seed(seed, _NO_WORDS)
         settled = np.empty(dof)
         target = identity if rotation is None else rotation
         start = _NO_START if x0 is None else x0
         if problem.record.collision is not None:
             t0 = time.perf_counter()
             fun, nfev, nit, history, success, timed_out, pe, ae, clearance, pair = hybrid_checked_clear(
-                kernel_problem, position, target, full, tol, rot_tol, settings, start, words, 0, True, settled)
+                kernel_problem, position, target, full, tol, rot_tol, settings, start, words, seed, True, settled)
             elapsed = time.perf_counter() - t0
             checked = (settled, pe, ae, clearance, pair)
         else:
             t0 = time.perf_counter()
             fun, nfev, nit, history, success, timed_out, pe, ae = hybrid_checked(
-                kernel_problem, position, target, full, tol, rot_tol, settings, start, words, 0, True, settled)
+                kernel_problem, position, target, full, tol, rot_tol, settings, start, words, seed, True, settled)
             elapsed = time.perf_counter() - t0
             if pe <= tol and (not full or ae <= rot_tol):  # reached
                 return self._converged(base, settled, fun, pe, ae if full else None, nfev, nit, history, elapsed)
