@@ -75,6 +75,19 @@ def example_robots_dir():
     return Path(dist.locate_file("cmeel.prefix/share/example-robot-data/robots"))
 
 
+def toolbox_robot_file(relative: str):
+    """A robot file the Robotics Toolbox's data package (rtbdata, a test-only reference) ships, by its
+    path under rtbdata/ (e.g. "armer_xarm/data/xacro/robots/xarm6/xarm6.xacro"); skips the test where
+    the package is not installed."""
+    import importlib.util
+    from pathlib import Path
+
+    spec = importlib.util.find_spec("rtbdata")
+    if spec is None or spec.origin is None:
+        pytest.skip("rtbdata (the Robotics Toolbox's robot files) is not installed (test extra)")
+    return Path(spec.origin).parent / relative
+
+
 def eaik_robot(robot):
     """EAIK's model (eaik.IK_Homogeneous.HomogeneousRobot, a test-only reference) of a 6-joint robot:
     for each joint a frame whose z is the joint axis, at a point on it, then the tool frame; skips

@@ -1,7 +1,8 @@
 """IK-Geo subproblems 5 and 6 and the 6R families solved with them (any spherical wrist; three
-parallel axes with an offset wrist): random instances built from known angles, an independent
-multi-start least-squares search for completeness, degenerate instances, and EAIK's closed forms on
-random arms of each family, including singular and boundary poses."""
+parallel axes with an offset wrist; the 1-D searches for two intersecting or two parallel axes, the
+xArm 6 as shipped among them): random instances built from known angles, an independent multi-start
+least-squares search for completeness, degenerate instances, and EAIK's closed forms on random arms
+of each family, including singular and boundary poses."""
 
 import numpy as np
 import pytest
@@ -13,7 +14,7 @@ from beekin.exceptions import RobotModelError
 from beekin.kinematics.decompose import decompose
 from beekin.solvers.analytic import closed_form_solutions
 
-from conftest import eaik_robot
+from conftest import eaik_robot, toolbox_robot_file
 
 
 def rot(k, t):
@@ -381,3 +382,62 @@ def test_a_random_arm_without_a_decomposition_is_refused():
     arm = beekin.from_dh(rows)
     with pytest.raises(RobotModelError, match="no known closed-form decomposition"):
         closed_form_solutions(arm, np.eye(4))
+
+
+XARM6 = "armer_xarm/data/xacro/robots/xarm6/xarm6.xacro"  # UFactory's xArm 6, as the Robotics Toolbox ships it
+
+
+def two_parallel_arm(rng):
+    """A random 6R arm whose axes 2 and 3 are parallel and which has no other structure."""
+    rows = [(rng.uniform(-np.pi, np.pi), rng.uniform(0.0, 0.4), rng.uniform(0.0, 0.3), 0.0) for _ in range(6)]
+    rows[2] = (0.0, rng.uniform(0.1, 0.4), rng.uniform(-0.1, 0.1), 0.0)
+    return beekin.from_dh(rows, name="two-parallel")
+
+
+def test_the_xarm6_as_shipped_lists_every_solution_of_an_independent_search():
+    # axes 2 and 3 parallel, the wrist axes not meeting: the 1-D search with SP6 at each step; at the
+    # wrist's zero (q4 = 0, and q4 = pi where the file's rounded angles leave axis 5 7e-6 rad off
+    # parallel) axis 5 turns parallel to axes 2 and 3 and is solved there as a three-parallel arm
+    robot = beekin.load_robot(toolbox_robot_file(XARM6))
+    assert "axes 2 and 3 parallel" in decompose(robot).name
+    rng = np.random.default_rng(21)
+    for i in range(6):
+        q = robot.lower + rng.random(6) * (robot.upper - robot.lower)
+        q[3] = (0.0, np.pi, 1e-6, 0.0, q[3], q[3])[i]  # the wrist's zero and beside it, as arms are commanded
+        T = beekin.fk(robot, q)
+        listed = beekin.solve_all(robot, T[:3, 3], orientation=T[:3, :3], solver="analytic", tol=1e-10, rot_tol=1e-10)
+        ours = listed.q
+        assert _contains(ours, q, 1e-8) and not listed.complete  # a search: not claimed complete
+        assert all(np.abs(beekin.fk(robot, s) - T).max() <= 1e-10 for s in ours)
+        if i >= 3:  # an independent search: every solution it reaches is among ours
+            ref = beekin.solve_all(robot, T[:3, 3], orientation=T[:3, :3], seed=i, attempts=80, tol=1e-9,
+                                   rot_tol=1e-9)
+            assert all(_contains(ours, r.q, 1e-6) for r in ref if r.success)
+
+
+def test_random_two_parallel_arms_find_each_poses_own_configuration():
+    rng = np.random.default_rng(22)
+    for _ in range(3):
+        robot = two_parallel_arm(rng)
+        assert "axes 2 and 3 parallel" in decompose(robot).name
+        for _ in range(10):
+            q = rng.uniform(-3, 3, 6)
+            T = beekin.fk(robot, q)
+            ours = closed_form_solutions(robot, T)
+            assert _contains(ours, q, 1e-8)
+            assert all(np.abs(beekin.fk(robot, s) - T).max() <= 1e-10 for s in ours)
+
+
+def test_the_two_parallel_search_read_from_the_tool_back():
+    # axes 4 and 5 parallel: the same search on the reversed chain
+    rng = np.random.default_rng(23)
+    rows = [(rng.uniform(-np.pi, np.pi), rng.uniform(0.05, 0.4), rng.uniform(0.05, 0.3), 0.0) for _ in range(6)]
+    rows[4] = (0.0, 0.25, 0.05, 0.0)
+    robot = beekin.from_dh(rows)
+    assert "axes 2 and 3 parallel" in decompose(robot).name and "tool back" in decompose(robot).name
+    for _ in range(5):
+        q = rng.uniform(-3, 3, 6)
+        T = beekin.fk(robot, q)
+        ours = closed_form_solutions(robot, T)
+        assert _contains(ours, q, 1e-8)
+        assert all(np.abs(beekin.fk(robot, s) - T).max() <= 1e-10 for s in ours)

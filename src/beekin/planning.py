@@ -40,7 +40,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from . import _validate
-from ._kernels.analytic_geo import FAMILY_TWO_INTERSECTING_SEARCH
+from ._kernels.families import SEARCH_FAMILIES
 from .exceptions import InvalidInputError, RobotModelError
 from .kinematics.decompose import turn_joints
 from .kinematics.jacobian import jacobian_batch
@@ -348,7 +348,7 @@ def redundant_joint(ik, position: np.ndarray, rotation: np.ndarray, samples: int
         found = len(swept_solutions(ik, position, rotation, k, samples, seed))
         # a closed form before a 1-D search (its every sample a search), then a joint spanning less than a
         # turn (a swept turn joint repeats its samples a turn apart), then the most solutions
-        score = (int(found > 0 and family != FAMILY_TWO_INTERSECTING_SEARCH), int(found > 0 and not turn[k]), found)
+        score = (int(found > 0 and family not in SEARCH_FAMILIES), int(found > 0 and not turn[k]), found)
         if score > most:
             best, most = k, score
     return best

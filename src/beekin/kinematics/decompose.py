@@ -14,7 +14,9 @@ for being parallel. The families solved in closed form by subproblem decompositi
 - "axes 2, 3, 4 parallel, axes 5 and 6 not intersecting": a UR-like arm with an offset wrist
   (subproblem 6 for joints 1 and 5);
 - "axes 5 and 6 intersecting", nothing else: a 1-D search over joint 4 with subproblem 5 for joints
-  1-3 at each step (slower, and a tangential root on a workspace boundary can be missed).
+  1-3 at each step (slower, and a tangential root on a workspace boundary can be missed);
+- "axes 2 and 3 parallel", nothing else (the UFactory xArm 6, arms whose wrist axes do not meet): a
+  1-D search over joint 4 with subproblem 6 for joints 1 and 5 at each step (as slow, as above).
 
 A chain that fits none read from the base is read from the tool back (the inverse pose, the joints
 in reverse order): an arm whose first three axes meet (a spherical shoulder) is solved as a
@@ -31,7 +33,7 @@ import numpy as np
 
 from .._kernels.families import (FAMILY_SPHERICAL, FAMILY_SPHERICAL_TWO_INTERSECTING, FAMILY_SPHERICAL_TWO_PARALLEL,
                                  FAMILY_THREE_PARALLEL, FAMILY_THREE_PARALLEL_TWO_INTERSECTING,
-                                 FAMILY_TWO_INTERSECTING_SEARCH)
+                                 FAMILY_TWO_INTERSECTING_SEARCH, FAMILY_TWO_PARALLEL_SEARCH)
 from ..exceptions import RobotModelError
 from ..robot.model import REVOLUTE, Robot
 from .._kernels import fk as fk_kernels
@@ -47,6 +49,7 @@ FAMILY_NAMES = {
     FAMILY_SPHERICAL: "spherical wrist, axes 1, 2, 3 general (subproblem 5)",
     FAMILY_THREE_PARALLEL: "axes 2, 3, 4 parallel, axes 5 and 6 not intersecting (subproblem 6)",
     FAMILY_TWO_INTERSECTING_SEARCH: "axes 5 and 6 intersecting, axes 1-4 general (1-D search over joint 4)",
+    FAMILY_TWO_PARALLEL_SEARCH: "axes 2 and 3 parallel, the others general (1-D search over joint 4)",
 }
 
 
@@ -125,6 +128,12 @@ def _cross_norm(a, b):
 
 def _parallel(a: np.ndarray, b: np.ndarray, sine_tol: float = ANGLE_TOL) -> bool:
     return _cross_norm(a, b)[1] < sine_tol
+
+
+def _line_distance(pa, ha, pb) -> float:
+    """The distance [m] of the point pb from the line through pa along the unit vector ha."""
+    d = pb - pa
+    return float(np.linalg.norm(d - (d @ ha) * ha))
 
 
 def _meet(pa, ha, pb, hb, length_limit: float, sine_tol: float = ANGLE_TOL):
@@ -217,16 +226,28 @@ def packed_from_frames(frames: np.ndarray, tool: np.ndarray) -> tuple[np.ndarray
 
 
 def _classify_search(name: str, H: np.ndarray, O: np.ndarray, tool: np.ndarray) -> Decomposition:
-    """FAMILY_TWO_INTERSECTING_SEARCH when axes 5 and 6 meet (and axes 4, 5 are not parallel)."""
+    """FAMILY_TWO_INTERSECTING_SEARCH when axes 5 and 6 meet (and axes 4, 5 are not parallel), else
+    FAMILY_TWO_PARALLEL_SEARCH when axes 2 and 3 are parallel, distinct lines, and axes 1 and 4 are
+    not parallel to them (the subproblems' own degenerate cases)."""
     H = H / np.linalg.norm(H, axis=1, keepdims=True)
     scale = max(1.0, float(np.abs(np.vstack([O, tool[:3, 3][None]])).max()))
-    c56 = _meet(O[4], H[4], O[5], H[5], LENGTH_TOL * scale)
-    if c56 is None or _parallel(H[3], H[4]):
-        raise RobotModelError(f"robot {name!r}: axes 5 and 6 do not meet")
+    limit = LENGTH_TOL * scale
+    c56 = _meet(O[4], H[4], O[5], H[5], limit)
+    signs = np.ones(6)
     P = np.zeros((7, 3))
-    P[0], P[1], P[2], P[3], P[4], P[6] = O[0], O[1] - O[0], O[2] - O[1], O[3] - O[2], c56 - O[3], tool[:3, 3] - c56
-    family = FAMILY_TWO_INTERSECTING_SEARCH
-    return Decomposition(family, FAMILY_NAMES[family], np.ascontiguousarray(H), np.ascontiguousarray(P), np.ones(6),
+    if c56 is not None and not _parallel(H[3], H[4]):
+        P[0], P[1], P[2], P[3], P[4], P[6] = O[0], O[1] - O[0], O[2] - O[1], O[3] - O[2], c56 - O[3], tool[:3, 3] - c56
+        family = FAMILY_TWO_INTERSECTING_SEARCH
+    elif (_parallel(H[1], H[2]) and not _parallel(H[0], H[1]) and not _parallel(H[3], H[1])
+          and _line_distance(O[1], H[1], O[2]) > limit):
+        H = H.copy()
+        H[2], signs[2] = _aligned(H[2], H[1])
+        P[:6] = np.diff(np.vstack([np.zeros(3), O]), axis=0)
+        P[6] = tool[:3, 3] - O[5]
+        family = FAMILY_TWO_PARALLEL_SEARCH
+    else:
+        raise RobotModelError(f"robot {name!r}: axes 5 and 6 do not meet, nor are axes 2 and 3 parallel")
+    return Decomposition(family, FAMILY_NAMES[family], np.ascontiguousarray(H), np.ascontiguousarray(P), signs,
                          np.ascontiguousarray(tool[:3, :3]))
 
 

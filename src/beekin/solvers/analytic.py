@@ -19,7 +19,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from .._kernels.analytic import MAX_BRANCHES, nearest_branch, settle_branches
-from .._kernels.analytic_geo import FAMILY_TWO_INTERSECTING_SEARCH, MAX_SEARCH_BRANCHES, search_ik_kernel
+from .._kernels.analytic_geo import MAX_SEARCH_BRANCHES, search_ik_kernel
+from .._kernels.families import SEARCH_FAMILIES
 from .._kernels.analytic_batch import (COL_FUN, COL_POS, COL_ROT, N, ROW_WIDTH, family_branches,
                                        gather_branches, pack_geometry, solve_many, solve_pose)
 from .._kernels.record import ENDED_BUDGET
@@ -75,9 +76,9 @@ def solve_with(args: tuple, T) -> np.ndarray:
     (kernel_args): one kernel call (analytic_batch.family_branches, or the 1-D search)."""
     family, H, P, signs, rt0, lower, upper, pre, tip, joint_types, backwards = args
     target = invert_pose(T) if backwards else T
-    if family == FAMILY_TWO_INTERSECTING_SEARCH:  # a 1-D search: up to 16 solutions
+    if family in SEARCH_FAMILIES:  # a 1-D search: up to 16 solutions
         out = np.empty((MAX_SEARCH_BRANCHES, 6))
-        k = search_ik_kernel(H, P, rt0, target, lower, upper, pre, tip, joint_types, CHECK_TOL, out)
+        k = search_ik_kernel(family, H, P, signs, rt0, target, lower, upper, pre, tip, joint_types, CHECK_TOL, out)
     else:
         out = np.empty((MAX_BRANCHES, 6))
         k = family_branches(family, H, P, signs, rt0, target, lower, upper, pre, tip, joint_types, CHECK_TOL, out)
@@ -89,7 +90,7 @@ def has_flat_closed_form(robot) -> bool:
     family of family_branches, read from the base); False for a chain solved backwards or by the
     1-D search, which take branch_solutions. Raises RobotModelError without a decomposition."""
     d = decompose(robot)
-    return not d.reversed and d.family != FAMILY_TWO_INTERSECTING_SEARCH
+    return not d.reversed and d.family not in SEARCH_FAMILIES
 
 
 # robot -> the kernel's robot arguments (decomposition and packed chain), derived once
@@ -372,7 +373,7 @@ class Analytic(Solver):
         nominal closed form polished)."""
         if self.near_chain(problem.robot) is not None:
             return False
-        return decompose(problem.robot).family != FAMILY_TWO_INTERSECTING_SEARCH
+        return decompose(problem.robot).family not in SEARCH_FAMILIES
 
     def all_solutions(self, problem) -> list[np.ndarray]:
         """Every closed-form solution of `problem`'s pose, every in-limit 2 pi copy included."""

@@ -17,7 +17,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .._kernels.analytic_geo import FAMILY_TWO_INTERSECTING_SEARCH
+from .._kernels.families import SEARCH_FAMILIES
 from .._kernels.newton import newton_pose
 from ..exceptions import InvalidInputError, RobotModelError
 from ..kinematics.decompose import (_FLIP_Z, ANGLE_TOL, LENGTH_TOL, Decomposition, branch_distance, decompose_frames,
@@ -115,7 +115,7 @@ def sweep(robot: Robot, T: np.ndarray, free_joint: int, samples: int, *, seed: i
                 d = followed.first
             if args is not None:
                 sols = solve_with(args, T)
-                kind = "1-D search" if d.family == FAMILY_TWO_INTERSECTING_SEARCH else "closed form"
+                kind = "1-D search" if d.family in SEARCH_FAMILIES else "closed form"
                 method = method or f"{kind}: {d.name}"
         if sols is None:
             sols = _newton_solutions(pres[j], tips[j], types, lower, upper, T, previous, rng,
