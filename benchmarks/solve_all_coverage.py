@@ -14,6 +14,13 @@ The figures (coverage, time) are the public beekin.solve_all's; the internals im
 it is compared with and polish both for the comparison (timed: solve_all alone).
 
     python benchmarks/solve_all_coverage.py --arms 10 --poses 10 --truth 10000
+
+--family two-parallel: random arms whose axes 2 and 3 are parallel (nothing else), and --family
+xarm6: UFactory's xArm 6 as the Robotics Toolbox's data package ships it (--arms ignored), each
+solved by the closed form's 1-D search (beekin.solve_all(..., solver="analytic", tol=rot_tol=1e-10));
+targets there: coverage 100 %, median <= 300 us a pose.
+
+    python benchmarks/solve_all_coverage.py --family xarm6 --poses 100 --truth 10000
 """
 
 from __future__ import annotations
@@ -45,6 +52,28 @@ def random_arm(seed: int) -> beekin.Robot:
             decompose(robot)
         except RobotModelError:
             return robot
+
+
+def two_parallel_arm(seed: int) -> beekin.Robot:
+    """A random 6R arm (modified D-H) whose axes 2 and 3 are parallel, with no other structure."""
+    rng = np.random.default_rng(seed)
+    rows = [(rng.uniform(-np.pi, np.pi), rng.uniform(0.0, 0.4), rng.uniform(0.0, 0.3), 0.0) for _ in range(6)]
+    rows[2] = (0.0, rng.uniform(0.1, 0.4), rng.uniform(-0.1, 0.1), 0.0)
+    return beekin.from_dh(rows, name=f"two_parallel_{seed}")
+
+
+def xarm6() -> beekin.Robot:
+    """UFactory's xArm 6 from the Robotics Toolbox's data package (rtbdata, a bench dependency)."""
+    import importlib.util
+    from pathlib import Path
+
+    spec = importlib.util.find_spec("rtbdata")
+    if spec is None or spec.origin is None:
+        raise SystemExit("--family xarm6 needs rtbdata (pip install roboticstoolbox-python)")
+    return beekin.load_robot(Path(spec.origin).parent / "armer_xarm/data/xacro/robots/xarm6/xarm6.xacro")
+
+
+FAMILIES = {"general": random_arm, "two-parallel": two_parallel_arm, "xarm6": lambda seed: xarm6()}
 
 
 def ground_truth(robot, T, starts: int, rng) -> np.ndarray:
@@ -93,26 +122,34 @@ def main() -> None:
     parser.add_argument("--truth", type=int, default=10_000, help="ground-truth starts per pose")
     parser.add_argument("--starts", type=int, default=None, help="solve_all's starts (default its own)")
     parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--family", choices=tuple(FAMILIES), default="general",
+                        help="the arms: random ones without a closed form (the spread search), or a 1-D search family")
     args = parser.parse_args()
+    searched = args.family != "general"
+    options = {"solver": "analytic", "tol": 1e-10, "rot_tol": 1e-10} if searched else {"solver": "hybrid"}
+    target_coverage, target_ms = (1.0, 0.3) if searched else (TARGET_COVERAGE, TARGET_MS)
+    if searched:
+        args.arms = 1 if args.family == "xarm6" else args.arms
     found = total = 0
     times, branches, missed_poses, ran = [], [], 0, []
-    warm = random_arm(10_000)
+    warm = FAMILIES[args.family](10_000)
     Tw = beekin.fk(warm, np.zeros(6))
-    beekin.solve_all(warm, Tw[:3, 3], orientation=Tw[:3, :3], solver="hybrid", seed=0)  # compile / load
+    beekin.solve_all(warm, Tw[:3, 3], orientation=Tw[:3, :3], seed=0, **options)  # compile / load
     ground_truth(warm, Tw, 10, np.random.default_rng(0))
     extra = {} if args.starts is None else {"starts": args.starts}
     for a in range(args.arms):
-        robot = random_arm(args.seed + a)
+        robot = FAMILIES[args.family](args.seed + a)
         rng = np.random.default_rng(1000 + args.seed + a)
         for p in range(args.poses):
             q = robot.lower + rng.random(6) * (robot.upper - robot.lower)
             T = beekin.fk(robot, q)
             truth = ground_truth(robot, T, args.truth, rng)
             start = time.perf_counter()
-            sols = beekin.solve_all(robot, T[:3, 3], orientation=T[:3, :3], solver="hybrid", seed=p, **extra)
+            sols = beekin.solve_all(robot, T[:3, 3], orientation=T[:3, :3], seed=p, **options, **extra)
+            answers = np.array([r.q for r in sols if r.success]).reshape(-1, 6)  # every entry read
             times.append(time.perf_counter() - start)
-            ran.append(sols.starts)
-            ours = polished(robot, T, np.array([r.q for r in sols if r.success]).reshape(-1, 6))
+            ran.append(sols.starts or 0)
+            ours = polished(robot, T, answers)
             hit = sum(1 for g in truth if len(ours) and branch_gap(robot, ours, g).min() <= 1e-3)
             found += hit
             total += len(truth)
@@ -120,13 +157,15 @@ def main() -> None:
             missed_poses += hit < len(truth)
     ms = 1e3 * np.asarray(times)
     coverage = found / max(total, 1)
-    print(f"{args.arms} random 6R arms x {args.poses} poses, ground truth {args.truth} LM starts per pose")
+    kind = {"general": "random 6R", "two-parallel": "random two-parallel", "xarm6": "xArm 6"}[args.family]
+    print(f"{args.arms} {kind} arms x {args.poses} poses, ground truth {args.truth} LM starts per pose")
     print(f"ground-truth branches per pose: mean {np.mean(branches):.2f}, max {max(branches)}")
-    print(f"solve_all (hybrid) coverage {100 * coverage:.2f}% ({found}/{total}; {missed_poses} poses missed a branch)")
+    print(f"solve_all ({options['solver']}) coverage {100 * coverage:.2f}% ({found}/{total}; {missed_poses} poses "
+          "missed a branch)")
     print(f"solve_all time per pose: median {np.median(ms):.2f} ms, p90 {np.quantile(ms, 0.9):.2f} ms, max {ms.max():.2f} ms")
     print(f"starts run per pose: median {np.median(ran):.0f}, max {max(ran)}")
-    print(f"targets: coverage >= {100 * TARGET_COVERAGE:g}% {'met' if coverage >= TARGET_COVERAGE else 'MISSED'}; "
-          f"median <= {TARGET_MS:g} ms {'met' if np.median(ms) <= TARGET_MS else 'MISSED'}")
+    print(f"targets: coverage >= {100 * target_coverage:g}% {'met' if coverage >= target_coverage else 'MISSED'}; "
+          f"median <= {target_ms:g} ms {'met' if np.median(ms) <= target_ms else 'MISSED'}")
 
 
 if __name__ == "__main__":

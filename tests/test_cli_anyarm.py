@@ -64,6 +64,7 @@ def test_robots_show(capsys):
     assert main(["robots", "--show", URDF]) == 0
     text = capsys.readouterr().out
     assert "shoulder_pan_joint" in text and "chain" in text
+    assert "closed form: axes 2, 3, 4 parallel, axes 5 and 6 intersecting" in text  # how solve_all lists it
 
 
 def test_plot_writes_a_png(capsys, tmp_path):

@@ -50,6 +50,27 @@ def _tip_lines(asked: str, robot: Robot) -> list[str]:
     return lines
 
 
+def closed_form_text(robot: Robot) -> str | None:
+    """How solver "analytic" and solve_all list a 6-joint robot's every solution, in words: its
+    closed-form family (or 1-D search), its nominal family when a calibration moved it off one, or
+    none; None for other robots."""
+    if robot.dof != 6:
+        return None
+    from ..exceptions import RobotModelError
+    from ..kinematics.decompose import decompose, near_decompose
+
+    try:
+        return f"closed form: {decompose(robot).name}"
+    except RobotModelError:
+        pass
+    try:
+        near = near_decompose(robot)
+    except RobotModelError:
+        return "closed form: none (solve_all lists the solutions by a spread search)"
+    return (f"closed form: none exact; its nominal chain ({near.nominal.name}, within {1e3 * near.length_tol:g} mm "
+            f"and {np.rad2deg(near.angle_tol):g} deg) solved and polished on the true chain")
+
+
 def show_robot(robot: Robot, asked: str | None = None) -> int:
     from rich.table import Table
 
@@ -63,6 +84,9 @@ def show_robot(robot: Robot, asked: str | None = None) -> int:
         console.print(text(f"source: {robot.source}"))
     for line in _tip_lines(asked, robot):
         console.print(text(line))
+    family = closed_form_text(robot)
+    if family is not None:
+        console.print(text(family))
     table = Table(title="joints")
     table.add_column("#")
     table.add_column("name")
