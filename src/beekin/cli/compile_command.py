@@ -89,6 +89,25 @@ def _tasks():
         IK(robot, scene=obstacles, geometry=geometry).solve(position, seed=0)
         IK(robot, scene=obstacles, geometry=geometry).solve(pose(), seed=0)
 
+    def searches():  # the closed form's 1-D searches: axes 5 and 6 meeting alone; axes 2 and 3 parallel alone
+        from ..robot.model import from_dh
+
+        for rows in ([(0.0, 0.0, 0.3), (-1.2, 0.15, 0.05), (0.9, 0.4, -0.1), (1.1, 0.1, 0.35), (-1.3, 0.12, 0.2),
+                      (1.0, 0.0, 0.0)],
+                     [(0.0, 0.0, 0.3), (-1.2, 0.15, 0.05), (0.0, 0.4, -0.1), (1.1, 0.1, 0.35), (-1.3, 0.12, 0.2),
+                      (1.0, 0.1, 0.1)]):
+            arm = from_dh(rows)
+            IK(arm, solver="analytic").solve_all(fk(arm, q6))
+
+    def goals():
+        from ..goals import Axis, Pose
+
+        T = pose("ur5")
+        ik = IK("ur5", goals=[Axis(None, T[:3, 3], T[:3, 2], axis="z")])
+        ik.solve(seed=0)
+        ik.solve_all(seed=0)
+        IK("puma560", goals=[Pose(None, pose())]).solve_batch(targets=[np.stack([pose(), pose()])], seed=0)
+
     return {"fk": kinematics, "solve": lambda: IK("puma560").solve(position, seed=0),
             "pose": lambda: IK("puma560").solve(pose(), seed=0),
             "posture": lambda: IK("puma560", q_ref=q6, posture_weight=0.1).solve(pose(), seed=0),
@@ -98,7 +117,7 @@ def _tasks():
             "all": every_solution, "batch": batches,
             "path": lambda: (IK("puma560").solve_path(poses=poses(), seed=0),
                              IK("puma560").plan_path(poses=poses(), max_step=0.5)),
-            "baselines": baselines}
+            "baselines": baselines, "search": searches, "goals": goals}
 
 
 # The kinds of solve `beekin compile` runs, in its order, with what each compiles.
@@ -113,6 +132,8 @@ KINDS = (
     ("batch", "batches of targets"),
     ("path", "paths: warm-started and planned across every solution"),
     ("baselines", "the paper's solvers: mabc, abc, pso, hs, ga"),
+    ("search", "the closed form's 1-D searches (two intersecting or two parallel axes)"),
+    ("goals", "goals: a free tool axis, every solution of it, a batch"),
 )
 TASK_KEYS = tuple(key for key, _ in KINDS)
 
