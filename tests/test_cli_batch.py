@@ -229,27 +229,3 @@ def test_a_signal_inside_a_compiled_call_waits_for_python_code():
     assert returned and returned[0] > 0 and info.value.signum == signal.SIGTERM
     assert time.perf_counter() - started < 2
     assert signal.getsignal(signal.SIGTERM) is signal.SIG_DFL
-
-
-def test_a_signal_held_in_a_callback_is_raised_between_pieces_of_work():
-    # every delivery may land in a callback of compiled code (numba's own Python, called from a kernel
-    # in a tight loop): the signal stays pending, and the commands' loops raise it between pieces
-    import importlib.util
-    import signal
-    import time
-
-    from beekin.cli.signals import Terminated, raise_pending, signals_as_interrupts
-
-    folder = importlib.util.find_spec("numba").submodule_search_locations[0]
-    where = {}
-    exec(compile("import sys\nframe = sys._getframe()", f"{folder}/callback.py", "exec"), where)  # a numba frame
-    raise_pending()  # nothing pending: nothing raised
-    with signals_as_interrupts():
-        signal.getsignal(signal.SIGHUP)(signal.SIGHUP, where["frame"])  # arrives in the callback: held
-        with pytest.raises(Terminated) as info:
-            raise_pending()
-        assert info.value.signum == signal.SIGHUP
-        raise_pending()  # raised once
-        with pytest.raises(Terminated):  # and delivered again, in Python code
-            time.sleep(2)
-    assert signal.getsignal(signal.SIGHUP) is signal.SIG_DFL

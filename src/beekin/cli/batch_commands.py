@@ -9,7 +9,6 @@ from .._optional import require
 from ..exceptions import InvalidInputError
 from .core_commands import ROBOT_HELP, _collision_options
 from .output import plain
-from .signals import raise_pending
 from .goal_commands import GOAL_TARGETS_HELP, GOALS_EPILOG, GOALS_HELP
 from .plan_command import add_plan_arguments, cmd_plan_path
 from .arguments import (EXIT_CODES_HELP, EXIT_NOT_REACHED, EXIT_OK, add_joint_state_arguments, add_seed_argument,
@@ -202,7 +201,6 @@ def _solve_batch_chunks(args, robot, options, first, chunks, client) -> int:
                 result = solve_batch(robot, table.positions, table.quaternions, quat_order="wxyz", seed_offset=solved, scheduler=client,
                                      progress=None if isinstance(bar, _NoBar) else lambda k: bar.advance(task, k),
                                      **options)
-                raise_pending()  # a signal held through the compiled call stops the work here
                 solved += len(table.rows)
                 solve_time += result.total_time_s
                 extra = {"nfev": result.nfev}
@@ -361,7 +359,6 @@ def cmd_solve_path(args: argparse.Namespace) -> int:
             # each piece starts from the last answer of the one before: the answers of one call
             result = solve_path(robot, table.positions, table.quaternions, quat_order="wxyz", q0=previous, seed_offset=poses,
                                 **options)
-            raise_pending()  # a signal held through the compiled call stops the work here
             extra = {"step": result.steps}
             if result.collision_free is not None:
                 extra.update(min_clearance=result.min_clearance, collision_free=result.collision_free)

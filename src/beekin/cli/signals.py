@@ -9,9 +9,7 @@ ctypes callbacks): an exception raised there
 comes out of the compiled call as numba's ``SystemError: ... returned a result with an exception
 set``, or is lost. So while the signal arrives in
 such a callback it is held and delivered again every few milliseconds, until it lands in Python code
-(at the latest when the compiled call returns). A compiled call that runs its callbacks so often that
-every delivery lands in one leaves the signal pending: the commands' loops call raise_pending between
-their pieces of work, so the work stops after the piece at hand."""
+(at the latest when the compiled call returns)."""
 
 from __future__ import annotations
 
@@ -24,7 +22,6 @@ import threading
 
 SIGNALS = tuple(getattr(signal, name) for name in ("SIGINT", "SIGTERM", "SIGHUP") if hasattr(signal, name))
 _RETRY_S = 0.005
-_PENDING: list[int] = []  # a signal held while compiled code ran a callback, not delivered yet
 
 
 @functools.lru_cache(maxsize=1)
@@ -84,20 +81,6 @@ def _in_callback(frame) -> bool:
     return any(filename.startswith(folder + os.sep) for folder in _callback_dirs())
 
 
-def _interrupt(signum: int) -> KeyboardInterrupt:
-    return KeyboardInterrupt() if signum == signal.SIGINT else Terminated(signum)
-
-
-def raise_pending() -> None:
-    """Raise the interrupt of a signal that arrived while compiled code ran a callback and has not
-    been delivered since (KeyboardInterrupt or Terminated); nothing when there is none. Called
-    between pieces of a command's work."""
-    if _PENDING:
-        signum = _PENDING.pop()
-        _PENDING.clear()
-        raise _interrupt(signum)
-
-
 @contextlib.contextmanager
 def signals_as_interrupts():
     """While inside (main thread only): SIGINT raises KeyboardInterrupt, SIGTERM and SIGHUP raise
@@ -109,14 +92,13 @@ def signals_as_interrupts():
 
     def handler(signum, frame):
         if _in_callback(frame):  # deliver it again once the compiled code is back in Python
-            if not _PENDING:
-                _PENDING.append(signum)
             timer = threading.Timer(_RETRY_S, signal.pthread_kill, (main_id, signum))
             timer.daemon = True
             timer.start()
             return
-        _PENDING.clear()
-        raise _interrupt(signum)
+        if signum == signal.SIGINT:
+            raise KeyboardInterrupt
+        raise Terminated(signum)
 
     previous = {}
     for signum in SIGNALS:
@@ -124,10 +106,8 @@ def signals_as_interrupts():
         if current is signal.SIG_IGN:  # e.g. nohup's SIGHUP, a background job's SIGINT: left ignored
             continue
         previous[signum] = signal.signal(signum, handler)
-    _PENDING.clear()
     try:
         yield
     finally:
         for signum, old in previous.items():
             signal.signal(signum, old)
-        _PENDING.clear()
