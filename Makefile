@@ -19,17 +19,11 @@ demo: $(STAMP)
 	$(BIN)/python benchmarks/solve_puma.py --runs 100
 	$(BIN)/beekin compare puma560 --runs 100 --seed 1 --out compare-demo
 
-# The kernels are compiled into numba's cache first, by two processes side by side (each kernel once,
-# and no test waits on a compile: tests that time signals and shutdowns see a solve, not a compile).
-COMPILE_FIRST := --only solve --only pose --only posture --only all --only batch --only path --only search
-COMPILE_SECOND := --only fk --only scene --only analytic --only baselines --only goals
-
 # The viewer's browser test needs Debian's chromium; without it (no apt, no root) that test is skipped.
 test: $(STAMP)
 	@command -v chromium >/dev/null 2>&1 || { apt-get update -qq && apt-get install -y -qq chromium; } >/dev/null 2>&1 \
 		|| echo "chromium not installed: the viewer's browser test will be skipped"
 	$(BIN)/ruff check src tests benchmarks
-	{ $(BIN)/beekin compile $(COMPILE_FIRST) & first=$$!; $(BIN)/beekin compile $(COMPILE_SECOND); wait $$first; }
 	$(BIN)/python -m pytest -n 2
 
 lint: $(STAMP)
