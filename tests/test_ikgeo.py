@@ -59,6 +59,17 @@ def _contains(sols, x, tol=1e-8):
     return len(sols) > 0 and np.abs(_wrap(sols - x)).max(axis=1).min() < tol
 
 
+def _searched(robot, q):
+    """(the closed form's solutions (k, 6) [rad] of q's pose, that pose (4, 4)), asserting q among them
+    (1e-8 rad) and every one FK-checked (1e-10)."""
+    T = beekin.fk(robot, q)
+    ours = closed_form_solutions(robot, T)
+    assert _contains(ours, q, 1e-8)
+    for s in ours:
+        assert np.abs(beekin.fk(robot, s) - T).max() <= 1e-10
+    return ours, T
+
+
 def test_sp5_finds_the_known_angles_of_random_instances():
     rng = np.random.default_rng(0)
     for _ in range(300):
@@ -317,12 +328,7 @@ def test_the_one_dimensional_search_family():
     robot = two_intersecting_arm(rng)
     assert "1-D search" in decompose(robot).name
     for i in range(6):
-        q = rng.uniform(-3, 3, 6)
-        T = beekin.fk(robot, q)
-        ours = closed_form_solutions(robot, T)
-        assert _contains(ours, q, 1e-8)
-        for s in ours:
-            assert np.abs(beekin.fk(robot, s) - T).max() <= 1e-10
+        ours, T = _searched(robot, rng.uniform(-3, 3, 6))
         if i < 2:
             ref = beekin.solve_all(robot, T[:3, 3], orientation=T[:3, :3], seed=i, attempts=60, tol=1e-9, rot_tol=1e-9)
             assert all(_contains(ours, r.q, 1e-6) for r in ref if r.success)
@@ -349,12 +355,7 @@ def test_the_search_family_read_from_the_tool_back():
     robot = beekin.from_dh(rows)
     assert "tool back" in decompose(robot).name
     for _ in range(4):
-        q = rng.uniform(-3, 3, 6)
-        T = beekin.fk(robot, q)
-        ours = closed_form_solutions(robot, T)
-        assert _contains(ours, q, 1e-8)
-        for s in ours:
-            assert np.abs(beekin.fk(robot, s) - T).max() <= 1e-10
+        _searched(robot, rng.uniform(-3, 3, 6))
 
 
 def test_a_spherical_shoulder_is_solved_from_the_tool_back():
@@ -421,11 +422,7 @@ def test_random_two_parallel_arms_find_each_poses_own_configuration():
         robot = two_parallel_arm(rng)
         assert "axes 2 and 3 parallel" in decompose(robot).name
         for _ in range(10):
-            q = rng.uniform(-3, 3, 6)
-            T = beekin.fk(robot, q)
-            ours = closed_form_solutions(robot, T)
-            assert _contains(ours, q, 1e-8)
-            assert all(np.abs(beekin.fk(robot, s) - T).max() <= 1e-10 for s in ours)
+            _searched(robot, rng.uniform(-3, 3, 6))
 
 
 def test_the_two_parallel_search_read_from_the_tool_back():
@@ -436,8 +433,4 @@ def test_the_two_parallel_search_read_from_the_tool_back():
     robot = beekin.from_dh(rows)
     assert "axes 2 and 3 parallel" in decompose(robot).name and "tool back" in decompose(robot).name
     for _ in range(5):
-        q = rng.uniform(-3, 3, 6)
-        T = beekin.fk(robot, q)
-        ours = closed_form_solutions(robot, T)
-        assert _contains(ours, q, 1e-8)
-        assert all(np.abs(beekin.fk(robot, s) - T).max() <= 1e-10 for s in ours)
+        _searched(robot, rng.uniform(-3, 3, 6))
