@@ -196,9 +196,16 @@ def _finish(family, r1, r2, r3, q4, g, newton, lower, upper, pre, tip, joint_typ
         q6 = sp1(x6, rotate(h5, -q5, ux), h6)
     _set6(cand, q1, q2, q3, q4, q5, q6)
     if newton:
-        lo = np.full(6, -1e300)
-        hi = np.full(6, 1e300)
-        newton_pose(pre, tip, joint_types, point_last, cand, target, lo, hi, 30)
+        return _newton_checked(cand, lower, upper, pre, tip, joint_types, target, check_tol, out, count, ws)
+    return _check_branch(cand, lower, upper, pre, tip, joint_types, target, check_tol, out, count, q, polish)
+
+
+@nb.njit(cache=True, nogil=True)
+def _newton_checked(cand, lower, upper, pre, tip, joint_types, target, check_tol, out, count, ws):
+    """Newton steps on the whole chain from the start cand (6,) [rad] (moved in place, unbounded),
+    then the FK check and append of _check_branch. Returns the count."""
+    _, q, axes, pose, jac, point_last, polish = ws
+    newton_pose(pre, tip, joint_types, point_last, cand, target, np.full(6, -1e300), np.full(6, 1e300), 30)
     return _check_branch(cand, lower, upper, pre, tip, joint_types, target, check_tol, out, count, q, polish)
 
 
@@ -235,9 +242,7 @@ def _refine(family, qa, qb, ea, eb, r1, r2, r3, g, a1, a2, a3, ae):
 
 
 NEAR_ZERO = 0.02  # |e| at both ends of a step below this: look for two close zeros or a touching one
-GOLDEN = 0.3819660112501051  # (3 - sqrt 5) / 2: the golden-section step of _touch
-TOUCH_ITERATIONS = 16  # _touch's most evaluations of e
-TOUCH_SETTLED = 0.01  # _touch stops where a parabolic step lowers |e| by less than this share of it
+TOUCH_ITERATIONS = 16  # _touch's most parabolic steps
 
 
 @nb.njit(cache=True, nogil=True)
@@ -383,7 +388,7 @@ def _parallel_wrist(q4, sigma, g, lower, upper, pre, tip, joint_types, target, c
                                                                         g[7], g[8], g[9], g[10], g[11], g[12],
                                                                         g[13], g[14])
     sign3 = g[16][0]
-    cand, q, axes, pose, jac, point_last, polish = ws
+    cand = ws[0]
     n1, a1, b1 = sp4(hs, v6, mh1, sigma * dot(h5, h6))
     y = add(p34, rotate(h4, q4, p45))
     for i1 in range(n1):
@@ -400,10 +405,7 @@ def _parallel_wrist(q4, sigma, g, lower, upper, pre, tip, joint_types, target, c
             _set6(cand, q1, q2, sign3 * t3, q4, sigma * (phi - q2 - t3), q6)
             if count >= out.shape[0]:
                 return count
-            lo = np.full(6, -1e300)
-            hi = np.full(6, 1e300)
-            newton_pose(pre, tip, joint_types, point_last, cand, target, lo, hi, 30)
-            count = _check_branch(cand, lower, upper, pre, tip, joint_types, target, check_tol, out, count, q, polish)
+            count = _newton_checked(cand, lower, upper, pre, tip, joint_types, target, check_tol, out, count, ws)
     return count
 
 
